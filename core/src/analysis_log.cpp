@@ -31,6 +31,10 @@ std::string flags_text(uint32_t f) {
     std::string s;
     if (f & kFlagFirst) s += s.empty() ? "first" : ",first";
     if (f & kFlagFailed) s += s.empty() ? "failed" : ",failed";
+    if (f & kFlagBlank) s += s.empty() ? "blank" : ",blank";
+    if (f & kFlagLarge) s += s.empty() ? "large" : ",large";
+    if (f & kFlagCut) s += s.empty() ? "cut" : ",cut";
+    if (f & kFlagBridge) s += s.empty() ? "bridge" : ",bridge";
     return s.empty() ? "-" : s;
 }
 
@@ -68,6 +72,10 @@ uint32_t parse_flags(std::string_view s, int line) {
         const auto w = s.substr(i, j - i);
         if (w == "first") f |= kFlagFirst;
         else if (w == "failed") f |= kFlagFailed;
+        else if (w == "blank") f |= kFlagBlank;
+        else if (w == "large") f |= kFlagLarge;
+        else if (w == "cut") f |= kFlagCut;
+        else if (w == "bridge") f |= kFlagBridge;
         else throw LogError(line, "unknown flag '" + std::string(w) + "'");
         i = j + 1;
     }

@@ -117,6 +117,7 @@ void Analyzer::push(const cv::Mat& frame) {
     });
     Slot s;
     s.index = next_index_++;
+    cv::resize(small, s.thumb, cv::Size(16, 12), 0, 0, cv::INTER_AREA);
     s.gray = small;
     slots_.push_back(std::move(s));
     work_cv_.notify_one();
@@ -124,7 +125,7 @@ void Analyzer::push(const cv::Mat& frame) {
 
 bool Analyzer::next(FrameAnalysis& out, bool wait) {
     Features cur;
-    cv::Mat gray;
+    cv::Mat gray, thumb;
     int64_t index;
     {
         std::unique_lock<std::mutex> lock(mutex_);
@@ -141,11 +142,12 @@ bool Analyzer::next(FrameAnalysis& out, bool wait) {
         }
         cur = std::move(s.features);
         gray = s.gray;
+        thumb = s.thumb;
         index = s.index;
         slots_.pop_front();
     }
     done_cv_.notify_all();  // room for another push
-    out = estimate(index, std::move(cur), gray);
+    out = estimate(index, std::move(cur), gray, thumb);
     return true;
 }
 
@@ -155,17 +157,48 @@ const FrameAnalysis& Analyzer::analyze(const cv::Mat& frame) {
     return result_;
 }
 
-FrameAnalysis Analyzer::estimate(int64_t index, Features cur, const cv::Mat& gray) {
+namespace {
+
+// Zero-mean normalized correlation of two thumbnails (1 = same picture up to
+// brightness and contrast); 1 when either is flat, which says nothing.
+double thumb_correlation(const cv::Mat& a, const cv::Mat& b) {
+    cv::Mat fa, fb;
+    a.convertTo(fa, CV_64F);
+    b.convertTo(fb, CV_64F);
+    cv::Scalar ma, sa, mb, sb;
+    cv::meanStdDev(fa, ma, sa);
+    cv::meanStdDev(fb, mb, sb);
+    if (sa[0] < 1.0 || sb[0] < 1.0) return 1.0;
+    return (fa - ma[0]).dot(fb - mb[0]) / (double(fa.total()) * sa[0] * sb[0]);
+}
+
+}  // namespace
+
+FrameAnalysis Analyzer::estimate(int64_t index, Features cur, const cv::Mat& gray, const cv::Mat& thumb) {
     FrameAnalysis r;
     r.record.index = index;
+    const bool blank = static_cast<int>(cur.keypoints.size()) < params_.min_features;
+    const bool prev_blank = static_cast<int>(prev_.keypoints.size()) < params_.min_features;
+    const cv::Mat prev_thumb = prev_thumb_;
+    prev_thumb_ = thumb;
     if (index == 0) {
         r.record.flags = kFlagFirst;
         r.record.confidence = 1.0;
         if (objects_) r.tracks = objects_->process(index, {}, cur, gray, Similarity(), false, {}).tracks;
+        if (!blank) {
+            ref_ = cur;
+            ref_thumb_ = thumb;
+            ref_index_ = index;
+        }
         prev_ = std::move(cur);
         return r;
     }
-    r.matches = match_ratio(prev_, cur, params_.ratio);
+    // After blank frames, match against the last frame with texture instead:
+    // the motion across the gap is measured (flag "bridge"), not guessed.
+    const bool bridged = prev_blank && ref_index_ >= 0 && index - ref_index_ <= params_.max_bridge &&
+                         index - ref_index_ > 1;
+    const Features& base = bridged ? ref_ : prev_;
+    r.matches = match_ratio(base, cur, params_.ratio);
     r.record.matches = static_cast<int>(r.matches.prev.size());
     const size_t n = r.matches.prev.size();
 
@@ -177,7 +210,7 @@ FrameAnalysis Analyzer::estimate(int64_t index, Features cur, const cv::Mat& gra
         dst[i] = r.matches.cur[i] - ca;
     }
     const double t2 = chi2_threshold_sq(params_.ransac.alpha, params_.ransac.sigma);
-    const bool integrate = objects_ && params_.objects.exclude_moving;
+    const bool integrate = objects_ && params_.objects.exclude_moving && !bridged;
     // Matches that may be fitted: all of them, or (integrated detection) all
     // but the moving keypoints and those in remembered object regions, as long
     // as enough background remains.
@@ -255,23 +288,44 @@ FrameAnalysis Analyzer::estimate(int64_t index, Features cur, const cv::Mat& gra
     const double fx = double(frame_size_.width) / analysis_size_.width;
     const double fy = double(frame_size_.height) / analysis_size_.height;
     const double s = m.scale(), a = m.angle(), tx = m.tx * fx, ty = m.ty * fy;
-    const double diag = std::hypot(frame_size_.width, frame_size_.height);
     const bool plausible = std::fabs(s - 1.0) <= params_.max_scale_change && std::fabs(a) <= params_.max_rotation &&
-                           std::hypot(tx, ty) <= params_.max_shift * diag;
-    const bool good = ok && plausible;
+                           std::fabs(tx) <= params_.max_shift * frame_size_.width &&
+                           std::fabs(ty) <= params_.max_shift * frame_size_.height;
+    const bool good = ok && plausible && !blank;
+    // A textured frame that matches nothing in a textured frame before it,
+    // and looks different, starts another scene: pass 2 restarts the path.
+    // (After blank frames: against the last frame with texture.)
+    const cv::Mat& before = prev_blank ? ref_thumb_ : prev_thumb;
+    const bool cut = !ok && !blank && params_.cut_similarity > 0.0 && !before.empty() &&
+                     thumb_correlation(before, thumb) < params_.cut_similarity;
+    if (!blank) {
+        ref_ = cur;  // shares the descriptor data: features are never modified
+        ref_thumb_ = thumb;
+        ref_index_ = index;
+    }
     if (objects_) {
-        FrameDetections fd = objects_->process(index, r.matches, cur, gray, m, good, r.inliers);
+        // Bridged matches start from an older frame: the detector's chains restart.
+        FrameDetections fd = bridged ? objects_->process(index, {}, cur, gray, Similarity(), false, {})
+                                     : objects_->process(index, r.matches, cur, gray, m, good, r.inliers);
         r.moving = std::move(fd.candidate);
         r.thresholds = std::move(fd.thresholds);
         for (const auto& d : fd.detections) r.detections.push_back(scale_box(d.box, fx, fy));
         r.tracks = std::move(fd.tracks);
     }
     prev_ = std::move(cur);
+    if (cut) {
+        r.record.flags |= kFlagCut;
+        r.record.confidence = 0.0;
+        return r;  // identity motion; the path restarts
+    }
     if (!good) {
         r.record.flags |= kFlagFailed;
+        if (blank) r.record.flags |= kFlagBlank;
+        else if (ok) r.record.flags |= kFlagLarge;
         r.record.confidence = 0.0;
         return r;  // identity motion; pass 2 interpolates across it
     }
+    if (bridged) r.record.flags |= kFlagBridge;
     r.record.scale = s;
     r.record.angle = a;
     r.record.tx = tx;

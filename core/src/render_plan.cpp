@@ -50,12 +50,13 @@ RenderPlan plan_render(const AnalysisLog& log, const RenderParams& p) {
 
     RenderPlan plan;
     plan.views = accumulate_views(usable_motions(log.frames));
-    plan.intended = smoother->smooth_path(plan.views);
+    const std::vector<size_t> shots = shot_starts(log.frames);
+    plan.intended = smoother->smooth_path(plan.views, shots);
 
     const bool auto_zoom = p.border == "crop" && p.zoom == 0.0;
     double budget = p.max_zoom;
     if (auto_zoom && p.zoom_reference > 0) {
-        const auto ref = GaussianSmoother(p.zoom_reference).smooth_path(plan.views);
+        const auto ref = GaussianSmoother(p.zoom_reference).smooth_path(plan.views, shots);
         std::vector<double> z;
         for (const auto& c : corrections(plan.views, ref)) z.push_back(required_zoom(c, w, h));
         if (!z.empty()) {
@@ -72,7 +73,7 @@ RenderPlan plan_render(const AnalysisLog& log, const RenderParams& p) {
             const int cut = clamp_corrections(plan.views, plan.intended, budget, w, h);
             if (round == 0) plan.limited_frames = cut;
             if (cut == 0) break;
-            if (round < 5) plan.intended = smoother->smooth_path(plan.intended);
+            if (round < 5) plan.intended = smoother->smooth_path(plan.intended, shots);
             else break;
         }
         clamp_corrections(plan.views, plan.intended, budget, w, h);

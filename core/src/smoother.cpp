@@ -47,6 +47,20 @@ std::vector<Similarity> Smoother::smooth_path(const std::vector<Similarity>& vie
     return from_signals(p);
 }
 
+std::vector<Similarity> Smoother::smooth_path(const std::vector<Similarity>& views,
+                                              const std::vector<size_t>& shot_starts) const {
+    std::vector<Similarity> out;
+    out.reserve(views.size());
+    for (size_t i = 0; i < shot_starts.size(); ++i) {
+        const size_t a = shot_starts[i];
+        const size_t b = i + 1 < shot_starts.size() ? shot_starts[i + 1] : views.size();
+        if (a != out.size() || b <= a || b > views.size()) return smooth_path(views);  // not a partition: one shot
+        const auto shot = smooth_path(std::vector<Similarity>(views.begin() + a, views.begin() + b));
+        out.insert(out.end(), shot.begin(), shot.end());
+    }
+    return out.size() == views.size() ? out : smooth_path(views);
+}
+
 std::vector<double> MedianSmoother::smooth(const std::vector<double>& s) const {
     const long n = static_cast<long>(s.size());
     const std::vector<double> e = extend(s, radius_);

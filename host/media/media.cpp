@@ -9,8 +9,10 @@
 
 #include "media.hpp"
 
+#include <algorithm>
 #include <cerrno>
 #include <cmath>
+#include <cstdio>
 #include <cstring>
 #include <map>
 
@@ -39,7 +41,7 @@ std::string av_error_text(int err) {
 
 // "WHAT 'FILE': TEXT (CALL)"
 [[noreturn]] void fail(const std::string& what, const std::string& file, int err, const char* call) {
-    throw Error(what + " '" + file + "': " + av_error_text(err) + " (" + call + ")");
+    throw Error(what + " '" + file + "': " + av_error_text(err) + " (" + call + ")", err);
 }
 
 [[noreturn]] void fail_msg(const std::string& what, const std::string& file, const std::string& text,
@@ -209,6 +211,16 @@ void VideoReader::Impl::open() {
         info.duration = st->duration * av_q2d(st->time_base);
     else if (fmt->duration != AV_NOPTS_VALUE && fmt->duration > 0)
         info.duration = double(fmt->duration) / AV_TIME_BASE;
+    if (st->start_time != AV_NOPTS_VALUE) info.start_time = st->start_time * av_q2d(st->time_base);
+    if (st->duration != AV_NOPTS_VALUE && st->duration > 0) {
+        info.video_duration = st->duration * av_q2d(st->time_base);
+    } else if (const AVDictionaryEntry* e = av_dict_get(st->metadata, "DURATION", nullptr, 0)) {
+        // Matroska: "HH:MM:SS.nnnnnnnnn", the end time of the track's last frame
+        int h = 0, m = 0;
+        double sec = 0;
+        if (std::sscanf(e->value, "%d:%d:%lf", &h, &m, &sec) == 3 && h >= 0 && m >= 0 && sec >= 0)
+            info.video_duration = std::max(0.0, h * 3600.0 + m * 60.0 + sec - info.start_time);
+    }
 
     size_t sd_size = 0;
     const uint8_t* sd = av_stream_get_side_data(st, AV_PKT_DATA_DISPLAYMATRIX, &sd_size);
@@ -415,6 +427,8 @@ struct VideoWriter::Impl {
     int audio_read_errors = 0;
 
     ~Impl() {
+        // Only reached with the file finished (closed already) or failed (its
+        // errors were reported; the caller discards the file).
         if (oc && !(oc->oformat->flags & AVFMT_NOFILE)) avio_closep(&oc->pb);
         avformat_free_context(oc);
         avformat_close_input(&ia);
@@ -523,6 +537,15 @@ void VideoWriter::Impl::open() {
                              0, 1 << 16, 1 << 16);
 
     if (valid(fr)) default_duration = av_rescale_q(1, av_inv_q(fr), tb);
+
+    // mp4/mov: a first frame after 0 (MPEG-TS sources start at 1.4 s or so) is
+    // an initial "empty edit" counted in the movie timescale, 1/1000 s by
+    // default, which would move every frame by up to 1 ms. Count it in the
+    // video's own time base instead.
+    if (tb.num == 1 && oc->priv_data && av_opt_find(oc->priv_data, "movie_timescale", nullptr, 0, 0)) {
+        ret = av_opt_set_int(oc->priv_data, "movie_timescale", tb.den, 0);
+        if (ret < 0) fail("cannot write", path, ret, "av_opt_set_int(movie_timescale)");
+    }
 
     if (!(oc->oformat->flags & AVFMT_NOFILE)) {
         ret = avio_open(&oc->pb, path.c_str(), AVIO_FLAG_WRITE);
@@ -666,6 +689,10 @@ void VideoWriter::finish() {
     if (ret < 0) fail("cannot write", w.path, ret, "av_write_trailer");
     w.check_io("av_write_trailer");
     if (!(w.oc->oformat->flags & AVFMT_NOFILE)) {
+        // avio_close() flushes but returns only close()'s result: flush first,
+        // so that a failing last write is seen.
+        avio_flush(w.oc->pb);
+        w.check_io("avio_flush");
         ret = avio_closep(&w.oc->pb);
         if (ret < 0) fail("cannot write", w.path, ret, "avio_closep");
     }

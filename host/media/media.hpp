@@ -14,7 +14,11 @@
 namespace media {
 
 struct Error : std::runtime_error {
-    using std::runtime_error::runtime_error;
+    explicit Error(const std::string& what, int av_code = 0) : std::runtime_error(what), code(av_code) {}
+    int code;  // the failing libav call's AVERROR code (e.g. AVERROR(ENOSPC)), 0 if none
+    // The errno value behind `code` (ENOSPC, EFBIG, ...), 0 if it is not a
+    // system error (AVERROR(e) is -e; libav's own codes are large tags).
+    int system_errno() const { return code < 0 && code > -4096 ? -code : 0; }
 };
 
 enum class PixelFormat { BGR24, RGBA32 };
@@ -33,6 +37,12 @@ struct VideoInfo {
     Rational frame_rate;       // avg_frame_rate (falls back to r_frame_rate)
     int64_t frame_count = -1;  // nb_frames from the container, -1 if unknown
     double duration = 0.0;     // seconds, 0 if unknown
+    double start_time = 0.0;   // seconds: the video stream's start time (0 if unknown)
+    // Length of the video stream alone as the container states it, seconds (the
+    // stream's own duration, or Matroska's per-track DURATION tag); 0 if the
+    // container knows only the whole file's (which audio may make longer).
+    // Compared with what decodes, it tells a file cut off early.
+    double video_duration = 0.0;
     double rotation = 0.0;     // display-matrix rotation in degrees, 0 if none
                                // (av_display_rotation_get: counter-clockwise, as ffprobe prints it)
     bool has_display_matrix = false;
@@ -153,7 +163,9 @@ public:
     // pts must increase strictly (throws otherwise). duration (time_base
     // units) is the frame's display time; 0 = one frame at options.frame_rate.
     void write(const uint8_t* data, int stride, int64_t pts, int64_t duration = 0);
-    // Flushes the encoder, copies the audio, writes the trailer.
+    // Flushes the encoder, copies the audio, writes the trailer, flushes and
+    // closes the file. Any failing write (disk full: ENOSPC; file size limit:
+    // EFBIG) throws, with Error::code set; the file is then incomplete.
     void finish();
 
     struct Impl;

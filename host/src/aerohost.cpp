@@ -83,7 +83,9 @@ const char* const kUsage =
     "  -h, --help       print this help and exit\n"
     "\n"
     "The video is written to a temporary file next to OUT and renamed when complete:\n"
-    "after a failure or an interruption no OUT is left behind.\n"
+    "after a failure (a full disk too) or an interruption no OUT is left behind.\n"
+    "A damaged IN is decoded as far as it goes; every decodable frame is kept, and a\n"
+    "warning says what was lost (e.g. a recording that ends early).\n"
     "Exit status: 0 success, 1 runtime error, 2 usage or parameter error.\n";
 
 const char* const kPresets[] = {"ultrafast", "superfast", "veryfast", "faster", "fast",
@@ -121,6 +123,9 @@ void install_signal_handlers() {
     sigaction(SIGINT, &sa, nullptr);
     sigaction(SIGTERM, &sa, nullptr);
     sigaction(SIGHUP, &sa, nullptr);
+    // Past a file size limit (ulimit -f) a write fails with EFBIG instead of
+    // killing us, so the failure is reported and the temporary file removed.
+    signal(SIGXFSZ, SIG_IGN);
 }
 
 void check_interrupted() {
@@ -530,7 +535,9 @@ std::unique_ptr<media::VideoReader> open_input(const std::string& in) {
     return r;
 }
 
-aerostab_stream_info stream_info(const media::VideoInfo& vi) {
+// frames: the exact count when known (pass 2 after pass 1), else -1 for the
+// container's claim, which a damaged file may not live up to.
+aerostab_stream_info stream_info(const media::VideoInfo& vi, int64_t frames) {
     aerostab_stream_info si;
     std::memset(&si, 0, sizeof si);
     si.width = vi.width;
@@ -540,7 +547,7 @@ aerostab_stream_info stream_info(const media::VideoInfo& vi) {
         si.fps_num = vi.frame_rate.num;
         si.fps_den = vi.frame_rate.den;
     }
-    si.frame_count = vi.frame_count > 0 ? vi.frame_count : -1;
+    si.frame_count = frames >= 0 ? frames : vi.frame_count > 0 ? vi.frame_count : -1;
     return si;
 }
 
@@ -557,47 +564,107 @@ aerostab_frame make_frame(media::Frame& f, int64_t first_pts, const media::Video
     return af;
 }
 
+// What a pass decoded: the frame count and where the video ended.
+struct Decoded {
+    int64_t frames = 0;
+    double end = 0.0;  // seconds from the stream's start to the end of the last frame
+
+    void add(const media::Frame& f, const media::VideoInfo& vi) {
+        ++frames;
+        double dur = double(f.duration) * vi.time_base.value();
+        if (dur <= 0 && vi.frame_rate.num > 0 && vi.frame_rate.den > 0) dur = 1.0 / vi.frame_rate.value();
+        end = std::max(end, double(f.pts) * vi.time_base.value() - vi.start_time + dur);
+    }
+};
+
+// What was lost, measured against what the container promised; "" when
+// nothing was (or the container does not say).
+std::string loss_report(const media::VideoInfo& vi, const Decoded& d) {
+    const double frame_s = vi.frame_rate.num > 0 && vi.frame_rate.den > 0 ? 1.0 / vi.frame_rate.value() : 0.04;
+    const double tolerance = std::max(1.5 * frame_s, 0.05);
+    const bool known_count = vi.frame_count > 0;
+    const bool short_time = vi.video_duration > 0 && d.end < vi.video_duration - tolerance;
+    const bool short_count = known_count && d.frames < vi.frame_count;
+    char buf[256];
+    if (short_time) {
+        const std::string count = known_count ? std::to_string(d.frames) + " of " + std::to_string(vi.frame_count)
+                                              : std::to_string(d.frames);
+        std::snprintf(buf, sizeof buf, "input ends early: %s frames decoded (container says %.2f s, last frame ends at %.2f s)",
+                      count.c_str(), vi.video_duration, d.end);
+        return buf;
+    }
+    if (short_count) {
+        std::snprintf(buf, sizeof buf, "%lld of %lld frames decoded: %lld could not be decoded (damaged data)",
+                      (long long)d.frames, (long long)vi.frame_count, (long long)(vi.frame_count - d.frames));
+        return buf;
+    }
+    return "";
+}
+
+void report_loss(const Options& o, const media::VideoInfo& vi, const Decoded& d) {
+    const std::string loss = loss_report(vi, d);
+    if (!o.quiet && !loss.empty()) std::fprintf(stderr, "aerohost: warning: %s: %s\n", o.input.c_str(), loss.c_str());
+}
+
 // Pass 1: every frame, in order, to analyze_frame; end_analysis writes the log.
-int64_t run_pass1(const Options& o, const Instance& inst, media::VideoReader& reader) {
+Decoded run_pass1(const Options& o, const Instance& inst, media::VideoReader& reader) {
     const aerostab_api& api = inst.api();
     const media::VideoInfo& vi = reader.info();
-    const aerostab_stream_info si = stream_info(vi);
+    const aerostab_stream_info si = stream_info(vi, -1);
     inst.check(api.begin_analysis(inst.get(), &si), "begin_analysis");
 
     Progress progress(!o.quiet && isatty(2), 1, si.frame_count);
     media::Frame f;
-    int64_t n = 0, first_pts = 0;
+    Decoded d;
+    int64_t first_pts = 0;
     try {
         while (reader.read(f)) {
             check_interrupted();
-            if (n == 0) first_pts = f.pts;
+            if (d.frames == 0) first_pts = f.pts;
             aerostab_frame af = make_frame(f, first_pts, vi);
-            inst.check(api.analyze_frame(inst.get(), &af), "analyze_frame (frame " + std::to_string(n) + ")");
-            ++n;
-            progress.tick(n);
+            inst.check(api.analyze_frame(inst.get(), &af), "analyze_frame (frame " + std::to_string(d.frames) + ")");
+            d.add(f, vi);
+            progress.tick(d.frames);
         }
     } catch (const media::Error& e) {
-        progress.done(n);
+        progress.done(d.frames);
         runtime_error(e.what());
     } catch (const Failure&) {
-        progress.done(n);
+        progress.done(d.frames);
         throw;
     }
-    progress.done(n);
+    progress.done(d.frames);
     check_interrupted();
-    if (n == 0) runtime_error("no frame could be decoded from '" + o.input + "'");
+    if (d.frames == 0) runtime_error("no frame could be decoded from '" + o.input + "'");
     inst.check(api.end_analysis(inst.get()), "end_analysis");
     report_warnings(o, reader.warnings(), 1);
-    return n;
+    report_loss(o, vi, d);
+    return d;
+}
+
+// "cannot write output 'OUT' (...): WHY (CALL)" for a failed write of the
+// temporary file, with a hint when the disk or a size limit is the cause.
+std::string write_failure(const media::Error& e, const std::string& out, const std::string& temp) {
+    std::string why = e.what();
+    const std::string prefix = "cannot write '" + temp + "': ";
+    if (why.compare(0, prefix.size(), prefix) == 0) why = why.substr(prefix.size());
+    std::string m = "cannot write output '" + out + "' (temporary file '" + temp + "', removed): " + why;
+    const int err = e.system_errno();
+    if (err == ENOSPC || err == EDQUOT) m += "; the disk is full";
+    else if (err == EFBIG) m += "; the file size limit (ulimit -f) or the file system's maximum was reached";
+    return m;
 }
 
 // Pass 2: render every frame and encode it into `temp` (renamed by the caller).
-// Decode warnings are reported by pass 1 when it ran (pass 2 meets the same ones).
-int64_t run_pass2(const Options& o, const Instance& inst, media::VideoReader& reader, const TempFile& temp,
-                  const std::string& out, bool report_decode_warnings) {
+// `expected`: the frames pass 1 decoded (-1 when pass 1 ran in another
+// process); the plugin is told that count, and pass 2 must meet the same
+// frames. Decode warnings are reported by pass 1 when it ran (pass 2 meets
+// the same ones).
+Decoded run_pass2(const Options& o, const Instance& inst, media::VideoReader& reader, const TempFile& temp,
+                  const std::string& out, int64_t expected) {
     const aerostab_api& api = inst.api();
     const media::VideoInfo& vi = reader.info();
-    const aerostab_stream_info si = stream_info(vi);
+    const aerostab_stream_info si = stream_info(vi, expected);
     inst.check(api.begin_render(inst.get(), &si), "begin_render");
 
     media::WriterOptions wo;
@@ -617,9 +684,15 @@ int64_t run_pass2(const Options& o, const Instance& inst, media::VideoReader& re
     wo.color_primaries = vi.color_primaries;
     wo.color_trc = vi.color_trc;
 
+    const auto differs = [&](int64_t got) {
+        runtime_error("pass 2 decoded " + std::string(got > expected ? "more than " : "") +
+                      std::to_string(got > expected ? expected : got) + " frames of '" + o.input + "', pass 1 decoded " +
+                      std::to_string(expected) + ": the decoder does not give the same frames twice on this damaged input");
+    };
     std::unique_ptr<media::VideoWriter> writer;
     Progress progress(!o.quiet && isatty(2), 2, si.frame_count);
-    int64_t n = 0, first_pts = 0, last_pts = 0, adjusted = 0;
+    Decoded d;
+    int64_t first_pts = 0, last_pts = 0, adjusted = 0;
     bool writing = true;  // tells which side a media::Error came from
     try {
         writer.reset(new media::VideoWriter(temp.path(), wo));
@@ -627,16 +700,21 @@ int64_t run_pass2(const Options& o, const Instance& inst, media::VideoReader& re
         std::vector<uint8_t> buf(size_t(stride) * size_t(vi.height));
         media::Frame f;
         for (;;) {
+            // decode
             writing = false;
             if (!reader.read(f)) break;
             writing = true;
             check_interrupted();
+            const int64_t n = d.frames;
+            if (expected >= 0 && n >= expected) differs(n + 1);
             if (n == 0) first_pts = f.pts;
+            // process
             aerostab_frame in = make_frame(f, first_pts, vi);
             aerostab_frame outf = in;
             outf.stride = stride;
             outf.data = buf.data();
             inst.check(api.render_frame(inst.get(), &in, &outf), "render_frame (frame " + std::to_string(n) + ")");
+            // encode
             int64_t pts = f.pts;
             if (n > 0 && pts <= last_pts) {  // damaged timestamps: the encoder needs them increasing
                 pts = last_pts + 1;
@@ -644,28 +722,32 @@ int64_t run_pass2(const Options& o, const Instance& inst, media::VideoReader& re
             }
             writer->write(buf.data(), stride, pts, f.duration);
             last_pts = pts;
-            ++n;
-            progress.tick(n);
+            d.add(f, vi);
+            progress.tick(d.frames);
         }
         writing = true;
-        progress.done(n);
+        progress.done(d.frames);
         check_interrupted();
-        if (n == 0) runtime_error("no frame could be decoded from '" + o.input + "'");
+        if (d.frames == 0) runtime_error("no frame could be decoded from '" + o.input + "'");
+        if (expected >= 0 && d.frames != expected) differs(d.frames);
         inst.check(api.end_render(inst.get()), "end_render");
         writer->finish();
     } catch (const media::Error& e) {
-        progress.done(n);
-        if (writing) runtime_error("cannot write '" + out + "': " + e.what());
+        progress.done(d.frames);
+        if (writing) runtime_error(write_failure(e, out, temp.path()));
         runtime_error(e.what());
     } catch (const Failure&) {
-        progress.done(n);
+        progress.done(d.frames);
         throw;
     }
-    if (report_decode_warnings) report_warnings(o, reader.warnings(), 2);
+    if (expected < 0) {  // pass 1 did not run here: report what it would have
+        report_warnings(o, reader.warnings(), 2);
+        report_loss(o, vi, d);
+    }
     if (adjusted && !o.quiet)
         std::fprintf(stderr, "aerohost: warning: %lld frames of '%s' had non-increasing timestamps; moved by 1 tick\n",
                      (long long)adjusted, o.input.c_str());
-    return n;
+    return d;
 }
 
 // --tracks: every frame's objects in MOTChallenge text, written beside the
@@ -824,17 +906,17 @@ int run(int argc, char** argv) {
             runtime_error("log '" + log + "' does not exist (run --pass 1 first, or give --log)");
     }
 
-    int64_t frames = 0;
+    int64_t frames = -1;
     if (do1) {
         auto reader = open_input(o.input);
-        frames = run_pass1(o, inst, *reader);
+        frames = run_pass1(o, inst, *reader).frames;
     }
     if (do2) {
         // libav*'s own decoder messages were shown by pass 1 already.
         if (do1) media::set_log_level(media::LogLevel::Quiet);
         auto reader = open_input(o.input);  // a fresh decoder: the same frames from the start
         TempFile tmp(temp);
-        frames = run_pass2(o, inst, *reader, tmp, out, !do1);
+        frames = run_pass2(o, inst, *reader, tmp, out, frames).frames;
         tmp.commit(out);
     }
     if (!o.tracks.empty()) write_tracks(o, inst, frames);

@@ -347,7 +347,8 @@ private:
             return false;
         }
         aerostab_stream_info info{width_, height_, AEROSTAB_PIX_RGBA32, 0, 0, -1};
-        if (a->set_param(abi_, "log", path_.c_str()) != AEROSTAB_OK || a->begin_analysis(abi_, &info) != AEROSTAB_OK) {
+        if (a->set_param(abi_, "log", path_.c_str()) != AEROSTAB_OK ||
+            a->set_param(abi_, "detect", "integrated") != AEROSTAB_OK || a->begin_analysis(abi_, &info) != AEROSTAB_OK) {
             fail_locked(std::string("pass 1 cannot start: ") + a->last_error(abi_));
             return false;
         }

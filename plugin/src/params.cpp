@@ -30,6 +30,10 @@ const aerostab_param_info kParams[] = {
      "probability of drawing one outlier-free sample (iteration count)"},
     {"ransac_max_iter", AEROSTAB_PARAM_INT, "1000", 1, 100000, nullptr, "RANSAC iteration cap"},
     {"min_inliers", AEROSTAB_PARAM_INT, "8", 2, 10000, nullptr, "fewer inliers flag the frame as failed"},
+    {"max_shift", AEROSTAB_PARAM_DOUBLE, "0.25", 0.01, 1.0, nullptr,
+     "a frame-to-frame shift beyond this fraction of the frame width or height is flagged 'large' and interpolated"},
+    {"cut_similarity", AEROSTAB_PARAM_DOUBLE, "0.5", 0.0, 1.0, nullptr,
+     "an unmatched textured frame whose thumbnail correlates below this with the previous one is a scene cut (0 = never)"},
     {"threads", AEROSTAB_PARAM_INT, "0", 0, 64, nullptr,
      "feature-detection threads in pass 1 (0 = one per core); results do not depend on it"},
     // Pass 2 (render)
@@ -235,6 +239,8 @@ AnalysisParams analysis_params(const std::map<std::string, std::string>& v) {
     a.ransac.confidence = num(v, "ransac_p");
     a.ransac.max_iterations = integer(v, "ransac_max_iter");
     a.ransac.min_inliers = integer(v, "min_inliers");
+    a.max_shift = num(v, "max_shift");
+    a.cut_similarity = num(v, "cut_similarity");
     a.threads = integer(v, "threads");
     a.detect_objects = v.at("detect") == "integrated";
     a.objects = object_params(v);

@@ -10,6 +10,7 @@
 #include <fstream>
 #include <regex>
 #include <string>
+#include <vector>
 
 #include "media.hpp"
 
@@ -154,4 +155,47 @@ TEST(EndToEnd, BadLogAndBadParametersFailWithoutOutput) {
     EXPECT_EQ(r.code, 2) << r.out;
     EXPECT_NE(r.out.find("no_such_param"), std::string::npos) << r.out;
     EXPECT_FALSE(fs::exists(out));
+}
+
+// Two shots joined by a hard cut (aerial still, then the Songdo still): the
+// log flags the one cut, every frame comes out, and the second shot is
+// stabilized on its own (no swing carried over from the first).
+TEST(EndToEnd, SceneCutRestartsThePath) {
+    const std::string a = dir() + "/shot-a.mp4", b = dir() + "/shot-b.mp4", joined = dir() + "/cut.mp4";
+    const std::string songdo = AEROSTAB_SAMPLES_DIR "/songdo_00003_1080p.jpg";
+    const std::string synth = std::string(AEROEVAL_BIN) + " synth --size 400x300 --frames 60 --fps 30 --quiet ";
+    ASSERT_EQ(run(synth + "--image " + kStill + " -o " + a + " --seed 13").code, 0);
+    ASSERT_EQ(run(synth + "--image " + songdo + " -o " + b + " --seed 14").code, 0);
+    const Cmd c = run("ffmpeg -v error -y -i " + a + " -i " + b +
+                      " -filter_complex '[0:v][1:v]concat=n=2:v=1[v]' -map '[v]' -c:v libx264 -preset veryfast -crf 16 " +
+                      joined);
+    ASSERT_EQ(c.code, 0) << c.out;
+    const std::string log = dir() + "/cut.log", out = dir() + "/cut.stab.mp4";
+    const Cmd r = run(aerohost() + joined + " --log " + log + " -o " + out);
+    ASSERT_EQ(r.code, 0) << r.out;
+    std::ifstream in(log);
+    std::vector<int64_t> cuts;
+    for (std::string line; std::getline(in, line);) {
+        if (line.rfind("frame ", 0) != 0 || line.find("cut") == std::string::npos) continue;
+        cuts.push_back(std::stoll(line.substr(6)));
+    }
+    EXPECT_EQ(cuts, std::vector<int64_t>{60});
+    media::VideoReader res(out, media::PixelFormat::BGR24);
+    media::Frame f;
+    int64_t n = 0;
+    while (res.read(f)) ++n;
+    EXPECT_EQ(n, 120);
+    // The second shot, measured against its own still.
+    const std::string tail = dir() + "/cut.tail.mp4", tail_in = dir() + "/cut.tail.in.mp4";
+    for (const auto& [src, dst] : {std::pair{out, tail}, std::pair{joined, tail_in}})
+        ASSERT_EQ(run("ffmpeg -v error -y -i " + src + " -vf trim=start_frame=60,setpts=PTS-STARTPTS -c:v libx264 "
+                      "-preset veryfast -crf 12 " + dst).code, 0);
+    auto shake_of = [&](const std::string& v) {
+        const Cmd s = run(std::string(AEROEVAL_BIN) + " shake " + v + " --image " + songdo + " --json - --quiet");
+        EXPECT_EQ(s.code, 0) << s.out;
+        return json_number(s.out, "shake_px");
+    };
+    const double before = shake_of(tail_in), after = shake_of(tail);
+    std::printf("[ figures  ] second shot after the cut: input %.3f px, aerostab %.3f px\n", before, after);
+    EXPECT_LT(after, 0.4 * before);
 }

@@ -12,9 +12,11 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <functional>
@@ -113,11 +115,16 @@ int log_frames(const std::string& log) {
     return std::regex_search(t, m, std::regex("\\nframes (\\d+)\\n")) ? std::stoi(m[1]) : -1;
 }
 
-// The log's motion lines without the time column (hosts differ in its unit).
+// The log's motion lines without the time column (hosts differ in its unit),
+// and its object (track) lines.
 std::vector<std::string> motions(const std::string& log) {
     std::vector<std::string> out;
     std::istringstream in(slurp(log));
     for (std::string line; std::getline(in, line);) {
+        if (line.rfind("object ", 0) == 0) {  // no time column: compared whole
+            out.push_back(line);
+            continue;
+        }
         if (line.rfind("frame ", 0) != 0) continue;
         std::istringstream t(line);
         std::string w, rest;
@@ -152,6 +159,7 @@ const std::string kClip = kShared + "/clip.mp4";
 const std::string kOdd = kShared + "/odd.mp4";
 const std::string kStale = kShared + "/stale.mp4";
 const std::string kSmall = kShared + "/small.mp4";
+const std::string kMovers = kShared + "/movers.mp4";  // vehicles driving across: tracks to draw
 const std::string kStill = std::string(SAMPLES_DIR) + "/aero1.jpg";
 const std::string kStaleStill = std::string(SAMPLES_DIR) + "/songdo_00003_1080p.jpg";
 
@@ -205,6 +213,8 @@ TEST(Setup, Clips) {
            synth + "--image " + q(kStaleStill) + " -o " + q(kStale) + " --size 320x240 --frames 45 --seed 2");
     RUN_OK(d, "synth-small",
            synth + "--image " + q(kStill) + " -o " + q(kSmall) + " --size 160x120 --frames 15 --seed 4");
+    RUN_OK(d, "synth-movers",
+           synth + "--image " + q(kStill) + " -o " + q(kMovers) + " --size 320x240 --frames 90 --seed 5 --vehicles 3");
     for (const auto& [clip, name] : {std::pair{kClip, std::string("clip")}, std::pair{kOdd, std::string("odd")}}) {
         const std::string out = kShared + "/" + name + ".aerohost.mp4";
         RUN_OK(d, "aerohost-" + name,
@@ -281,6 +291,57 @@ TEST(Frei0r, MeltThreadsGiveTheSameLog) {
     RUN_OK(d, "pass2-rt3", cmd);
     EXPECT_EQ(fs::file_size(one), uintmax_t(kW) * kH * 4 * kFrames);
     EXPECT_TRUE(slurp(one) == slurp(three)) << "pass 2 with real_time=-3 differs from real_time=-1";
+
+    // With moving objects, the tracks too are the same whatever the threads.
+    const std::string m1 = d + "/movers-rt1.log", m3 = d + "/movers-rt3.log";
+    RUN_OK(d, "movers-rt1", melt_pass1(kMovers, m1));
+    RUN_OK(d, "movers-rt3", melt_pass1(kMovers, m3, -3));
+    const auto a = motions(m1), b = motions(m3);
+    const auto objects = std::count_if(a.begin(), a.end(), [](const std::string& l) { return l.rfind("object ", 0) == 0; });
+    std::printf("[ figures  ] melt movers clip: %zu object records with real_time=-1\n", size_t(objects));
+    EXPECT_GT(objects, 0) << "pass 1 found no tracks: the comparison proves nothing";
+    EXPECT_EQ(a, b);
+}
+
+// Pass 1 tracks the moving objects (as aerohost -p detect=integrated) and
+// pass 2 with draw_tracks draws them: red boxes where the vehicles are, and
+// nothing else changes.
+TEST(Frei0r, FfmpegDrawsTracks) {
+    const std::string d = work_dir(), log = d + "/movers.log";
+    RUN_OK(d, "pass1", ffmpeg_pass1(kMovers, log));
+    const std::string text = slurp(log);
+    size_t records = 0;
+    for (size_t p = text.find("\nobject "); p != std::string::npos; p = text.find("\nobject ", p + 1)) ++records;
+    ASSERT_GT(records, 30u) << "pass 1 logged no tracks";
+    const std::string raw = "-f rawvideo -pix_fmt rgba", plain = d + "/plain.rgba", boxed = d + "/boxed.rgba";
+    RUN_OK(d, "pass2-plain", ffmpeg_pass2(kMovers, log, plain, raw));
+    // Positional: analyze|filename|smoothing|border|zoom|max_zoom|smoother|draw_tracks (docs/frei0r.md).
+    RUN_OK(d, "pass2-boxed",
+           std::string(FFMPEG_BIN) + " -hide_banner -nostdin -loglevel error -y -i " + q(kMovers) + " -vf " +
+               q("frei0r=aerostab:n|" + log + "|0.15|0|0|0.1|0|y") + " " + raw + " " + q(boxed));
+    const std::string a = slurp(plain), b = slurp(boxed);
+    const size_t frame_bytes = size_t(kW) * kH * 4;
+    ASSERT_EQ(a.size(), frame_bytes * kFrames);
+    ASSERT_EQ(b.size(), a.size());
+    size_t changed = 0, red = 0, frames_with_boxes = 0;
+    for (size_t f = 0; f < size_t(kFrames); ++f) {
+        size_t in_frame = 0;
+        for (size_t i = f * frame_bytes; i < (f + 1) * frame_bytes; i += 4) {
+            if (std::memcmp(&a[i], &b[i], 3) == 0) continue;
+            ++in_frame;
+            const auto* px = reinterpret_cast<const unsigned char*>(&b[i]);
+            red += px[0] > 180 && px[1] < 90 && px[2] < 90;
+        }
+        changed += in_frame;
+        frames_with_boxes += in_frame > 0;
+    }
+    std::printf("[ figures  ] draw_tracks: %zu object records, boxes in %zu of %d frames, %zu pixels changed, "
+                "%.1f %% of them red\n",
+                records, frames_with_boxes, kFrames, changed, 100.0 * red / std::max<size_t>(1, changed));
+    EXPECT_GT(frames_with_boxes, size_t(kFrames) / 2);
+    // Anti-aliased id text and edges blend with the picture; the bulk is pure red.
+    EXPECT_GT(red, changed * 6 / 10);
+    EXPECT_LT(changed, frame_bytes / 4 * kFrames / 20) << "the overlay should be thin boxes, not a changed picture";
 }
 
 TEST(Frei0r, GstTwoPass) {

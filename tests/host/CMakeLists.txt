@@ -7,6 +7,11 @@ include(GoogleTest)
 find_program(AEROSTAB_FFMPEG ffmpeg REQUIRED)
 find_program(AEROSTAB_FFPROBE ffprobe REQUIRED)
 
+# The damaged-input generator (tests/tools), built with these tests.
+if(NOT TARGET aerostab_damage)
+  add_subdirectory(${CMAKE_CURRENT_SOURCE_DIR}/../tools ${CMAKE_CURRENT_BINARY_DIR}/../tools)
+endif()
+
 set(_abi_include ${CMAKE_CURRENT_SOURCE_DIR}/../../plugin/include)
 
 # Pass-through plugin, and two broken variants for the ABI checks.
@@ -40,6 +45,29 @@ if(TARGET aerostab_plugin)
 endif()
 
 gtest_discover_tests(test_aerohost
+  TEST_PREFIX "host."
+  DISCOVERY_TIMEOUT 30
+  PROPERTIES TIMEOUT 120 LABELS host)
+
+# Damaged and unusual inputs (truncated, corrupt, dropped and frozen frames,
+# 16x16 to 4K, 4:2:2/4:4:4) and a full disk (RLIMIT_FSIZE); the inputs are
+# made with aerostab_damage (tests/tools). Uses the real plugin when built.
+add_executable(test_damaged_inputs test_damaged_inputs.cpp)
+target_link_libraries(test_damaged_inputs PRIVATE GTest::gtest_main)
+add_dependencies(test_damaged_inputs aerohost aerohost_fake_plugin aerostab_damage)
+target_compile_definitions(test_damaged_inputs PRIVATE
+  AEROHOST_BIN="$<TARGET_FILE:aerohost>"
+  FAKE_PLUGIN="$<TARGET_FILE:aerohost_fake_plugin>"
+  DAMAGE_BIN="$<TARGET_FILE:aerostab_damage>"
+  FFMPEG_BIN="${AEROSTAB_FFMPEG}"
+  FFPROBE_BIN="${AEROSTAB_FFPROBE}"
+  AEROSTAB_SAMPLES_DIR="${PROJECT_SOURCE_DIR}/samples"
+  HOST_TEST_DIR="${CMAKE_CURRENT_BINARY_DIR}/host-test-data")
+if(TARGET aerostab_plugin)
+  target_compile_definitions(test_damaged_inputs PRIVATE REAL_PLUGIN="$<TARGET_FILE:aerostab_plugin>")
+  add_dependencies(test_damaged_inputs aerostab_plugin)
+endif()
+gtest_discover_tests(test_damaged_inputs
   TEST_PREFIX "host."
   DISCOVERY_TIMEOUT 30
   PROPERTIES TIMEOUT 120 LABELS host)

@@ -182,7 +182,11 @@ static aerostab_status fake_end_analysis(aerostab_instance *inst) {
     fprintf(fp, "# fake aerostab log\nframes %lld\nsize %dx%d\nfps %d/%d\nexpected %lld\nfirst_ts %.6f\nlast_ts %.6f\n",
             inst->frames, inst->info.width, inst->info.height, inst->info.fps_num, inst->info.fps_den,
             (long long)inst->info.frame_count, inst->first_ts, inst->last_ts);
-    if (fclose(fp) != 0) return fail(inst, AEROSTAB_ERR_IO, "cannot write log '%s': %s", inst->log, strerror(errno));
+    if (ferror(fp) | fclose(fp)) { /* like the real plugin: no partial log is left */
+        int err = errno;
+        remove(inst->log);
+        return fail(inst, AEROSTAB_ERR_IO, "cannot write log '%s': %s", inst->log, strerror(err));
+    }
     return AEROSTAB_OK;
 }
 

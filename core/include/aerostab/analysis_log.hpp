@@ -47,6 +47,15 @@ enum FrameFlags : uint32_t {
     kFlagNone = 0,
     kFlagFirst = 1u << 0,   // first frame: no previous frame, identity by definition
     kFlagFailed = 1u << 1,  // too few matches/inliers or implausible motion: identity, interpolated in pass 2
+    // Why a frame failed, when the analyser can tell (always with kFlagFailed):
+    kFlagBlank = 1u << 2,   // too little texture to estimate (uniform, black, blurred)
+    kFlagLarge = 1u << 3,   // the fitted motion is too large to be shake (e.g. > 1/4 of the frame)
+    // A hard scene cut: frame k shows another scene than k-1. Its motion is
+    // identity and pass 2 restarts the camera path here (no smoothing across).
+    kFlagCut = 1u << 4,
+    // Matched against the last frame with texture before a run of blank
+    // frames: the motion spans the gap; pass 2 spreads it over the gap.
+    kFlagBridge = 1u << 5,
 };
 
 enum class ObjectState : uint8_t { Measured, Predicted };

@@ -33,7 +33,18 @@ struct AnalysisParams {
     // Motions beyond these are implausible between consecutive frames and are flagged as failed.
     double max_scale_change = 0.2;   // |S - 1|
     double max_rotation = 0.35;      // radians (20 degrees)
-    double max_shift = 0.25;         // fraction of the frame diagonal
+    double max_shift = 0.25;         // fraction of the frame width (x) or height (y)
+    // A frame with fewer keypoints than this is "blank" (uniform, black,
+    // blurred): no estimate is tried on it, and it cannot be a scene cut.
+    int min_features = 16;
+    // A frame that does not match the one before it although both have
+    // texture is a scene cut when the correlation of their 16x12 thumbnails
+    // is below this (the same scene shifted a little stays above 0.8; two
+    // unrelated scenes are near 0). 0 = never a cut: failed and interpolated.
+    double cut_similarity = 0.5;
+    // A frame after blank frames is matched against the last frame with
+    // texture if that is at most this many frames back (flag "bridge").
+    int max_bridge = 15;
     // Feature detection runs on this many worker threads, frames in flight
     // at once (0 = one per core). The result does not depend on it.
     int threads = 0;
@@ -96,18 +107,23 @@ private:
     struct Slot {
         int64_t index = 0;
         cv::Mat gray;  // analysis resolution (kept for the frame difference with detect_objects)
+        cv::Mat thumb; // 16x12 mean luma: tells a scene cut from a failed match
         Features features;
         bool claimed = false, done = false;
         std::exception_ptr error;
     };
     void worker(FeatureDetector& detector);  // owns its detector: detectors are not thread-safe
-    FrameAnalysis estimate(int64_t index, Features cur, const cv::Mat& gray);
+    FrameAnalysis estimate(int64_t index, Features cur, const cv::Mat& gray, const cv::Mat& thumb);
 
     AnalysisParams params_;
     cv::Size frame_size_, analysis_size_;
     std::vector<std::unique_ptr<FeatureDetector>> detectors_;  // one per worker: not shared across threads
     std::unique_ptr<MotionModel> model_;
     Features prev_;
+    cv::Mat prev_thumb_;
+    Features ref_;            // the last frame with texture (bridges blank frames)
+    cv::Mat ref_thumb_;
+    int64_t ref_index_ = -1;
     std::unique_ptr<MovingObjectDetector> objects_;
     int64_t next_index_ = 0;
     size_t max_in_flight_ = 1;

@@ -14,8 +14,13 @@
 namespace aerostab {
 
 // Frame-to-frame motions of a log, with failed frames replaced by the mean of
-// the nearest good motions before and after them (or identity if none).
+// the nearest good motions before and after them in the same shot (or
+// identity if none). First frames and scene cuts are identity.
 std::vector<Similarity> usable_motions(const std::vector<FrameRecord>& frames);
+
+// The first frame of every shot: 0 and each scene cut (kFlagCut), ascending.
+// The camera path is smoothed shot by shot, never across a cut.
+std::vector<size_t> shot_starts(const std::vector<FrameRecord>& frames);
 
 std::vector<Similarity> accumulate_views(const std::vector<Similarity>& motions);
 

@@ -19,6 +19,10 @@ public:
     virtual std::vector<double> smooth(const std::vector<double>& signal) const = 0;
     // Smooths a whole camera path (scale, angle, x, y independently).
     std::vector<Similarity> smooth_path(const std::vector<Similarity>& views) const;
+    // The same, shot by shot: each shot [starts[i], starts[i+1]) on its own,
+    // so nothing is smoothed across a scene cut (starts: ascending, from 0).
+    std::vector<Similarity> smooth_path(const std::vector<Similarity>& views,
+                                        const std::vector<size_t>& shot_starts) const;
 };
 
 // The paper's median filter over a window of 2*radius+1 frames: removes spikes,
