@@ -637,6 +637,9 @@ Decoded run_pass1(const Options& o, const Instance& inst, media::VideoReader& re
     check_interrupted();
     if (d.frames == 0) runtime_error("no frame could be decoded from '" + o.input + "'");
     inst.check(api.end_analysis(inst.get()), "end_analysis");
+    char summary[512];
+    if (!o.quiet && api.get_param(inst.get(), "analysis_summary", summary, sizeof summary) == AEROSTAB_OK)
+        std::fprintf(stderr, "aerohost: pass 1: %s\n", summary);
     report_warnings(o, reader.warnings(), 1);
     report_loss(o, vi, d);
     return d;

@@ -135,7 +135,9 @@ typedef struct aerostab_api {
     int (*param_count)(void);
     aerostab_status (*param_info)(int index, aerostab_param_info *out);
     aerostab_status (*set_param)(aerostab_instance *inst, const char *name, const char *value);
-    /* Writes the current value as text, NUL-terminated; ERR_BAD_VALUE if buf is too small. */
+    /* Writes the current value as text, NUL-terminated; ERR_BAD_VALUE if buf is too small.
+     * The read-only name "analysis_summary" gives, after end_analysis, one line on what
+     * pass 1 found (frames without an estimate and why, scene cuts, tracks). */
     aerostab_status (*get_param)(aerostab_instance *inst, const char *name, char *buf, size_t buf_size);
 
     /* Pass 1. */

@@ -11,7 +11,10 @@
 #include <set>
 #include <sstream>
 #include <string>
+#include <fcntl.h>
 #include <unistd.h>
+
+#include <cerrno>
 
 #include <opencv2/imgproc.hpp>
 
@@ -244,9 +247,44 @@ aerostab_status api_set_param(aerostab_instance* inst, const char* name, const c
     });
 }
 
+// One line on what pass 1 found: how many frames could not be measured and
+// why, the scene cuts, the tracks (aerohost prints it).
+std::string analysis_summary(const AnalysisLog& log) {
+    int64_t failed = 0, blank = 0, large = 0, bridged = 0, cuts = 0;
+    std::set<int> tracks;
+    for (const auto& f : log.frames) {
+        failed += (f.flags & kFlagFailed) != 0;
+        blank += (f.flags & kFlagBlank) != 0;
+        large += (f.flags & kFlagLarge) != 0;
+        bridged += (f.flags & kFlagBridge) != 0;
+        cuts += (f.flags & kFlagCut) != 0;
+        for (const auto& o : f.objects) tracks.insert(o.track_id);
+    }
+    std::string s = std::to_string(log.frames.size()) + " frames";
+    if (failed) {
+        s += "; " + std::to_string(failed) + " without an estimate, interpolated";
+        std::string why;
+        if (blank) why += std::to_string(blank) + " without texture";
+        if (large) why += (why.empty() ? "" : ", ") + std::to_string(large) + " with too large a motion";
+        if (!why.empty()) s += " (" + why + ")";
+    }
+    if (bridged) s += "; " + std::to_string(bridged) + " matched across blank frames";
+    if (cuts) s += "; " + std::to_string(cuts) + (cuts == 1 ? " scene cut" : " scene cuts") + " (the path restarts)";
+    if (!tracks.empty())
+        s += "; " + std::to_string(tracks.size()) + (tracks.size() == 1 ? " moving-object track" : " moving-object tracks");
+    return s;
+}
+
 aerostab_status api_get_param(aerostab_instance* inst, const char* name, char* buf, size_t size) {
     return guarded(inst, [&] {
         if (!name || !buf) return fail(inst, AEROSTAB_ERR_INVALID_ARGUMENT, "NULL parameter name or buffer");
+        if (std::strcmp(name, "analysis_summary") == 0) {
+            if (!inst->have_log) return fail(inst, AEROSTAB_ERR_STATE, "no analysis yet: analysis_summary comes after end_analysis");
+            const std::string text = analysis_summary(inst->log);
+            if (text.size() + 1 > size) return fail(inst, AEROSTAB_ERR_BAD_VALUE, "buffer too small");
+            std::memcpy(buf, text.c_str(), text.size() + 1);
+            return AEROSTAB_OK;
+        }
         const auto it = inst->values.find(name);
         if (it == inst->values.end())
             return fail(inst, AEROSTAB_ERR_UNKNOWN_PARAM, std::string("unknown parameter '") + name + "'");
@@ -305,6 +343,32 @@ aerostab_status api_analyze_frame(aerostab_instance* inst, const aerostab_frame*
     });
 }
 
+// Writes text to path with POSIX calls, so every failure (a full disk, a
+// file size limit, a failing close on a network file system) has its errno.
+bool write_whole_file(const std::string& path, const std::string& text, std::string& why) {
+    const int fd = ::open(path.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
+    if (fd < 0) {
+        why = std::strerror(errno);
+        return false;
+    }
+    size_t done = 0;
+    while (done < text.size()) {
+        const ssize_t n = ::write(fd, text.data() + done, text.size() - done);
+        if (n < 0 && errno == EINTR) continue;
+        if (n <= 0) {
+            why = n < 0 ? std::strerror(errno) : "short write";
+            ::close(fd);
+            return false;
+        }
+        done += static_cast<size_t>(n);
+    }
+    if (::close(fd) != 0) {
+        why = std::strerror(errno);
+        return false;
+    }
+    return true;
+}
+
 aerostab_status api_end_analysis(aerostab_instance* inst) {
     return guarded(inst, [&] {
         if (inst->state != aerostab_instance::State::Analyzing)
@@ -323,15 +387,10 @@ aerostab_status api_end_analysis(aerostab_instance* inst) {
         const std::string path = inst->values.at("log");
         const std::string tmp = path + ".tmp-" + std::to_string(::getpid());
         const std::string text = format_log(inst->log);
-        {
-            std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
-            if (!out) return fail(inst, AEROSTAB_ERR_IO, "cannot write log " + path + ": " + std::strerror(errno));
-            out.write(text.data(), static_cast<std::streamsize>(text.size()));
-            out.flush();
-            if (!out) {
-                std::remove(tmp.c_str());
-                return fail(inst, AEROSTAB_ERR_IO, "cannot write log " + path + " (disk full?)");
-            }
+        std::string why;
+        if (!write_whole_file(tmp, text, why)) {
+            std::remove(tmp.c_str());
+            return fail(inst, AEROSTAB_ERR_IO, "cannot write log " + path + ": " + why);
         }
         if (std::rename(tmp.c_str(), path.c_str()) != 0) {
             const std::string why = std::strerror(errno);

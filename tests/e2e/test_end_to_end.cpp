@@ -171,8 +171,9 @@ TEST(EndToEnd, SceneCutRestartsThePath) {
                       joined);
     ASSERT_EQ(c.code, 0) << c.out;
     const std::string log = dir() + "/cut.log", out = dir() + "/cut.stab.mp4";
-    const Cmd r = run(aerohost() + joined + " --log " + log + " -o " + out);
+    const Cmd r = run(std::string(AEROHOST_BIN) + " -f " + AEROSTAB_PLUGIN + " " + joined + " --log " + log + " -o " + out);
     ASSERT_EQ(r.code, 0) << r.out;
+    EXPECT_NE(r.out.find("aerohost: pass 1: 120 frames; 1 scene cut (the path restarts)"), std::string::npos) << r.out;
     std::ifstream in(log);
     std::vector<int64_t> cuts;
     for (std::string line; std::getline(in, line);) {

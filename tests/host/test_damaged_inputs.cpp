@@ -544,7 +544,8 @@ TEST_F(Damaged, DiskFullWritingTheLogLeavesNothing) {
     // the real plugin's (~1.4 KB for 20 frames)
     const Result rr = host(REAL_PLUGIN, {format_clip("tiny16.mp4", "16x16", 20, "yuv420p"), "-o", path("out.mp4")}, 300);
     EXPECT_EQ(rr.code, 1) << describe(rr);
-    EXPECT_NE(rr.out.find("aerohost: plugin failed in end_analysis: cannot write log " + path("out.mp4.log")),
+    EXPECT_NE(rr.out.find("aerohost: plugin failed in end_analysis: cannot write log " + path("out.mp4.log") +
+                          ": File too large"),
               std::string::npos)
         << rr.out;
     expect_only({});
