@@ -284,6 +284,13 @@ struct Metrics {
     // are one blob to any detector, and who is who afterwards is a guess.
     int long_isolated = 0, covered_isolated = 0;
     double worst_isolated = 1.0;
+    // Objects that do touch other movers, but only movers whose motion is
+    // clearly different (velocities apart by >= max(0.5 px/frame, half the
+    // faster one's speed)): a constant-velocity prediction tells them apart,
+    // so the data allows one track each. Pairs that move alike, or meet
+    // slowly (two people walking into each other), are left out.
+    int long_crossing = 0, covered_crossing = 0;
+    double worst_crossing = 1.0;
     std::vector<std::string> uncovered;  // "object i (kind, speed): coverage, touching" of those below 80 %
     int id_switches = 0;
     double dr() const { return tp + fn ? double(tp) / (tp + fn) : 1.0; }
@@ -292,12 +299,14 @@ struct Metrics {
     double dr_vehicle() const { return tp_vehicle + fn_vehicle ? double(tp_vehicle) / (tp_vehicle + fn_vehicle) : 1.0; }
     double dr_slow() const { return tp_slow + fn_slow ? double(tp_slow) / (tp_slow + fn_slow) : 1.0; }
     std::string text() const {
-        char b[400];
+        char b[520];
         std::snprintf(b, sizeof b,
                       "DR %.3f (vehicles %.3f, people %.3f, slow %.3f) FAR %.3f  TP %d FN %d FP %d  parked hits %d  "
-                      "coverage >= 80%%: %d/%d objects (worst %.2f), of the isolated %d/%d (worst %.2f)  id switches %d",
+                      "coverage >= 80%%: %d/%d objects (worst %.2f), of the isolated %d/%d (worst %.2f), "
+                      "of the separable crossing %d/%d (worst %.2f)  id switches %d",
                       dr(), dr_vehicle(), dr_person(), dr_slow(), far(), tp, fn, fp, parked_hits, covered,
-                      long_objects, worst_coverage, covered_isolated, long_isolated, worst_isolated, id_switches);
+                      long_objects, worst_coverage, covered_isolated, long_isolated, worst_isolated, covered_crossing,
+                      long_crossing, worst_crossing, id_switches);
         return b;
     }
 };
@@ -380,25 +389,36 @@ inline Metrics evaluate(const Clip& c, const Tracks& tracks, double min_iou = 0.
         const double cov = double(best) / in_view[i];
         m.worst_coverage = std::min(m.worst_coverage, cov);
         if (cov >= 0.8) ++m.covered;
-        bool touching = false;
-        for (int j = 0; j < no && !touching; ++j) {
+        bool touching = false, separable = true;
+        for (int j = 0; j < no; ++j) {
             if (j == i || c.objects[j].kind == Kind::Parked) continue;
-            for (int k = 0; k < n && !touching; ++k) {
+            bool touch = false;
+            for (int k = 0; k < n && !touch; ++k) {
                 const cv::Rect2d a = gt_box(c, c.objects[i], k), b = gt_box(c, c.objects[j], k);
                 const double d = std::hypot(a.x + 0.5 * a.width - b.x - 0.5 * b.width, a.y + 0.5 * a.height - b.y - 0.5 * b.height);
-                touching = d < 0.5 * (std::hypot(a.width, a.height) + std::hypot(b.width, b.height)) + 4.0;
+                touch = d < 0.5 * (std::hypot(a.width, a.height) + std::hypot(b.width, b.height)) + 4.0;
             }
+            if (!touch) continue;
+            touching = true;
+            const cv::Point2d vi = c.objects[i].velocity, vj = c.objects[j].velocity;
+            const double apart = cv::norm(vi - vj);
+            separable = separable && c.objects[j].stop_at < 0 && c.objects[i].stop_at < 0 &&
+                        apart >= std::max(0.5, 0.5 * std::max(cv::norm(vi), cv::norm(vj)));
         }
         if (!touching) {
             ++m.long_isolated;
             m.worst_isolated = std::min(m.worst_isolated, cov);
             if (cov >= 0.8) ++m.covered_isolated;
+        } else if (separable) {
+            ++m.long_crossing;
+            m.worst_crossing = std::min(m.worst_crossing, cov);
+            if (cov >= 0.8) ++m.covered_crossing;
         }
         if (cov < 0.8) {
             char b[160];
             std::snprintf(b, sizeof b, "object %d (%s, %.2f px/frame): one track covers %.0f%%%s", i,
                           c.objects[i].kind == Kind::Person ? "person" : "vehicle", cv::norm(c.objects[i].velocity),
-                          100.0 * cov, touching ? ", touches another mover" : "");
+                          100.0 * cov, !touching ? "" : separable ? ", crosses a mover moving differently" : ", touches another mover");
             m.uncovered.push_back(b);
         }
     }

@@ -132,13 +132,20 @@ void MultiTracker::update(const std::vector<TrackDetection>& dets) {
             const double iou = box_iou(pb, b);
             if (d2 > p_.gate_chi2 && y.norm() > p_.gate_min_px && iou < 0.1) continue;
             const double ratio = std::max(pb.area(), b.area()) / std::max(1e-9, std::min(pb.area(), b.area()));
-            if (ratio > p_.max_area_ratio) continue;
+            // A detection that contains the track may be its fragments joined.
+            const bool grows = b.area() > pb.area() && overlap_of_smaller(pb, b) > 0.7;
+            if (ratio > p_.max_area_ratio * (grows ? 4.0 : 1.0)) continue;
             double c = std::min(d2, 4.0 * p_.gate_chi2) / p_.gate_chi2 + (1.0 - iou);
             if (dets[j].has_velocity && t.hits >= 2) {
                 const Eigen::Vector2d dv(dets[j].velocity.x - t.x(2), dets[j].velocity.y - t.x(3));
                 const double vs = std::max(p_.velocity_sigma, dets[j].velocity_sigma);
                 const Eigen::Matrix2d Sv = t.P.block<2, 2>(2, 2) + Eigen::Matrix2d::Identity() * (vs * vs);
-                c += std::min(dv.dot(Sv.inverse() * dv), 4.0 * p_.gate_chi2) / p_.gate_chi2;
+                const double v2 = dv.dot(Sv.inverse() * dv);
+                // Velocity consistency: a settled track never takes a
+                // detection that moves clearly otherwise (another object
+                // passing, or two objects seen as one region).
+                if (t.hits >= p_.velocity_gate_hits && v2 > p_.gate_chi2) continue;
+                c += std::min(v2, 4.0 * p_.gate_chi2) / p_.gate_chi2;
             }
             cost[static_cast<size_t>(i) * nd + j] = c;
         }
@@ -185,7 +192,8 @@ void MultiTracker::update(const std::vector<TrackDetection>& dets) {
             t.measured = true;
             ++t.hits;
             t.misses = 0;
-            if (!t.confirmed && t.hits >= p_.confirm_hits) t.confirmed = true;
+            if (dets[match[i]].keypoints) t.scan_born = false;
+            if (!t.confirmed && t.hits >= (t.scan_born ? p_.confirm_hits_scan : p_.confirm_hits)) t.confirmed = true;
         } else {
             ++t.misses;
         }
@@ -223,6 +231,8 @@ void MultiTracker::update(const std::vector<TrackDetection>& dets) {
         t.confirmed = p_.confirm_hits <= 1;
         t.ground.push_back(apply(ground_from_cur_, {t.x(0), t.x(1)}));
         t.since_keypoints = dets[j].keypoints ? 0 : 1;
+        t.scan_born = !dets[j].keypoints;
+        if (t.scan_born) t.confirmed = p_.confirm_hits_scan <= 1;
         live_.push_back(std::move(t));
     }
     // Duplicates: two tracks on one object (its parts, or the object and a
@@ -240,8 +250,15 @@ void MultiTracker::update(const std::vector<TrackDetection>& dets) {
             const Eigen::Vector2d dv = a.x.segment<2>(2) - b.x.segment<2>(2);
             const double speed = std::max(a.x.segment<2>(2).norm(), b.x.segment<2>(2).norm());
             const bool alike = dv.norm() <= std::max(0.3, 0.3 * speed);
-            if (ov > 0.5 || (alike && overlap_of_smaller(grow(ba, p_.duplicate_gap), grow(bb, p_.duplicate_gap)) > 0.2))
+            const double side = std::max({ba.width, ba.height, bb.width, bb.height});
+            const double fgap = std::max(p_.duplicate_gap, 0.5 * p_.fragment_gap_ratio * side);
+            // Fragments: moving closely alike (within max(0.2, 15 %)), both seen this frame.
+            const bool fragment = a.measured && b.measured && dv.norm() <= std::max(0.2, 0.15 * speed) &&
+                                  (grow(ba, fgap) & grow(bb, fgap)).area() > 0;
+            if (ov > 0.5 || fragment || (alike && overlap_of_smaller(grow(ba, p_.duplicate_gap), grow(bb, p_.duplicate_gap)) > 0.2)) {
                 live_[j].misses = 1 << 20;  // retired below
+                live_[j].absorbed_by = a.key;
+            }
         }
     // Record this frame, then end what has to end.
     std::vector<Track> keep;
@@ -296,6 +313,8 @@ void MultiTracker::retire(Track& t) {
     if (t.points.empty()) return;
     Done d;
     d.id = t.id;
+    d.key = t.key;
+    d.absorbed_by = t.absorbed_by;
     d.points = std::move(t.points);
     d.ground = std::move(t.point_ground);
     done_.push_back(std::move(d));
@@ -326,6 +345,29 @@ std::vector<FinishedTrack> MultiTracker::finish() {
     live_.clear();
     std::vector<Done> done = std::move(done_);
     done_.clear();
+    // A track that ended as a fragment or duplicate of another, and lived
+    // mostly inside it, was that object all along: it is not reported.
+    {
+        std::vector<Done> kept;
+        for (const Done& d : done) {
+            const Done* host = nullptr;
+            for (const Done& h : done)
+                if (d.absorbed_by && h.key == d.absorbed_by) host = &h;
+            bool inside = false;
+            if (host) {
+                int in = 0;
+                for (const TrackPoint& p : d.points)
+                    for (const TrackPoint& q : host->points)
+                        if (q.frame == p.frame) {
+                            const double g = 0.25 * std::max(q.box.width, q.box.height);
+                            in += overlap_of_smaller(p.box, grow(q.box, g)) > 0.5;
+                        }
+                inside = in >= 0.7 * static_cast<double>(d.points.size());
+            }
+            if (!inside) kept.push_back(d);
+        }
+        done = std::move(kept);
+    }
     std::sort(done.begin(), done.end(), [](const Done& a, const Done& b) { return a.points.front().frame < b.points.front().frame; });
 
     // Stitch: candidate links a -> b, cheapest first.

@@ -82,6 +82,12 @@ std::vector<std::pair<std::string, std::string>> MovingObjectParams::describe() 
             {"obj_diff_k", dtext(diff_k)},
             {"obj_diff_min", dtext(diff_min_level)},
             {"obj_search_frames", std::to_string(search_frames)},
+            {"obj_fragment_gap", dtext(fragment_gap_ratio)},
+            {"obj_fragment_max", dtext(fragment_gap_max)},
+            {"obj_scan", scan ? "1" : "0"},
+            {"obj_scan_lag", std::to_string(scan_lag)},
+            {"obj_scan_edge", dtext(scan_edge)},
+            {"obj_confirm_scan", std::to_string(tracker.confirm_hits_scan)},
             {"obj_exclude", exclude_moving ? "1" : "0"},
             {"obj_confirm", std::to_string(tracker.confirm_hits)},
             {"obj_max_misses", std::to_string(tracker.max_misses)},
@@ -94,6 +100,7 @@ void validate(const MovingObjectParams& p) {
         throw std::invalid_argument("unknown moving-object threshold rule '" + p.rule + "' (robust|mean)");
     if (p.chain_frames < 1 || p.chain_frames > 64) throw std::invalid_argument("chain_frames must be 1..64");
     if (p.diff_max_lag < 1 || p.diff_max_lag > 200) throw std::invalid_argument("diff_max_lag must be 1..200");
+    if (p.scan_lag < 1 || p.scan_lag > p.diff_max_lag) throw std::invalid_argument("scan_lag must be 1..diff_max_lag");
     if (!(p.robust_k > 0) || !(p.cluster.radius > 0) || p.min_points < 1 || p.tracker.confirm_hits < 1 ||
         p.tracker.max_misses < 0 || !(p.tracker.gate_chi2 > 0))
         throw std::invalid_argument("moving-object parameters out of range");
@@ -239,21 +246,7 @@ bool MovingObjectDetector::diff_box(const cv::Rect2d& seed, double speed, cv::Re
     if (clipped.width < 6 || clipped.height < 6) return false;
 
     const cv::Mat cur = history_[0].gray(clipped);
-    // Reference l frames back, warped into this window; invalid outside its frame.
-    auto reference = [&](int l, cv::Mat& ref, cv::Mat& valid) {
-        Similarity g = history_[1].to_next;
-        for (int j = 2; j <= l; ++j) g = g.after(history_[j].to_next);
-        const cv::Matx23d inv = pixel(g.inverse());
-        // dst window pixel (u, v) -> frame pixel (u + ox, v + oy) -> reference pixel.
-        cv::Matx23d M = inv;
-        M(0, 2) += inv(0, 0) * clipped.x + inv(0, 1) * clipped.y;
-        M(1, 2) += inv(1, 0) * clipped.x + inv(1, 1) * clipped.y;
-        cv::warpAffine(history_[l].gray, ref, M, clipped.size(), cv::INTER_LINEAR | cv::WARP_INVERSE_MAP,
-                       cv::BORDER_REPLICATE);
-        const cv::Mat ones(history_[l].gray.size(), CV_8U, cv::Scalar(255));
-        cv::warpAffine(ones, valid, M, clipped.size(), cv::INTER_NEAREST | cv::WARP_INVERSE_MAP, cv::BORDER_CONSTANT,
-                       cv::Scalar(0));
-    };
+    auto reference = [&](int l, cv::Mat& ref, cv::Mat& valid) { warp_reference(l, clipped, ref, valid); };
     cv::Mat r1, v1, d;
     reference(l1, r1, v1);
     cv::absdiff(cur, r1, d);
@@ -327,6 +320,84 @@ bool MovingObjectDetector::diff_box(const cv::Rect2d& seed, double speed, cv::Re
     strength = cnt ? sum / cnt / T : 0.0;
     out = box;
     return true;
+}
+
+void MovingObjectDetector::warp_reference(int l, const cv::Rect& clipped, cv::Mat& ref, cv::Mat& valid) const {
+    // Reference l frames back, warped into this window; invalid outside its frame.
+    Similarity g = history_[1].to_next;
+    for (int j = 2; j <= l; ++j) g = g.after(history_[j].to_next);
+    const cv::Matx23d inv = pixel(g.inverse());
+    // dst window pixel (u, v) -> frame pixel (u + ox, v + oy) -> reference pixel.
+    cv::Matx23d M = inv;
+    M(0, 2) += inv(0, 0) * clipped.x + inv(0, 1) * clipped.y;
+    M(1, 2) += inv(1, 0) * clipped.x + inv(1, 1) * clipped.y;
+    cv::warpAffine(history_[l].gray, ref, M, clipped.size(), cv::INTER_LINEAR | cv::WARP_INVERSE_MAP,
+                   cv::BORDER_REPLICATE);
+    const cv::Mat ones(history_[l].gray.size(), CV_8U, cv::Scalar(255));
+    cv::warpAffine(ones, valid, M, clipped.size(), cv::INTER_NEAREST | cv::WARP_INVERSE_MAP, cv::BORDER_CONSTANT,
+                   cv::Scalar(0));
+}
+
+void MovingObjectDetector::scan_frame(const std::vector<cv::Rect2d>& taken, std::vector<ObjectDetection>& out) const {
+    const int L = p_.scan_lag;
+    if (L < 1 || static_cast<int>(history_.size()) <= 2 * L) return;
+    const cv::Rect all(0, 0, size_.width, size_.height);
+    cv::Mat r1, v1, r2, v2, d1, d2;
+    warp_reference(L, all, r1, v1);
+    warp_reference(2 * L, all, r2, v2);
+    const cv::Mat& cur = history_[0].gray;
+    cv::absdiff(cur, r1, d1);
+    cv::absdiff(cur, r2, d2);
+    cv::Mat d = cv::min(d1, d2);
+    cv::Mat valid = v1 & v2;
+    cv::erode(valid, valid, cv::getStructuringElement(cv::MORPH_RECT, {5, 5}));
+    d.setTo(0, valid == 0);
+    // Global level from a sample of the valid pixels.
+    std::vector<double> sample;
+    sample.reserve(static_cast<size_t>(size_.area() / 9 + 1));
+    for (int y = 0; y < d.rows; y += 3)
+        for (int x = 0; x < d.cols; x += 3)
+            if (valid.at<uint8_t>(y, x)) sample.push_back(d.at<uint8_t>(y, x));
+    if (sample.size() < 100) return;
+    const double T = std::max(p_.diff_min_level, robust_level(sample, p_.diff_k));
+    // Edges: the registration error of any reference shows as |grad I| x error.
+    cv::Mat gx, gy, grad;
+    cv::Sobel(cur, gx, CV_32F, 1, 0, 3, 0.125);
+    cv::Sobel(cur, gy, CV_32F, 0, 1, 3, 0.125);
+    cv::magnitude(gx, gy, grad);
+    cv::dilate(grad, grad, cv::getStructuringElement(cv::MORPH_RECT, {3, 3}));
+    cv::Mat df;
+    d.convertTo(df, CV_32F);
+    cv::Mat mask = df > (grad * p_.scan_edge + T);
+    cv::morphologyEx(mask, mask, cv::MORPH_CLOSE, cv::getStructuringElement(cv::MORPH_RECT, {3, 3}));
+    cv::Mat labels, stats, centroids;
+    const int nl = cv::connectedComponentsWithStats(mask, labels, stats, centroids, 8, CV_32S);
+    std::vector<double> sum(static_cast<size_t>(nl), 0.0);
+    for (int y = 0; y < labels.rows; ++y)
+        for (int x = 0; x < labels.cols; ++x) {
+            const int c = labels.at<int>(y, x);
+            if (c > 0) sum[static_cast<size_t>(c)] += d.at<uint8_t>(y, x);
+        }
+    for (int c = 1; c < nl; ++c) {
+        const int area = stats.at<int>(c, cv::CC_STAT_AREA);
+        if (area < p_.diff_min_area || area > p_.scan_max_area) continue;
+        const cv::Rect2d b(stats.at<int>(c, cv::CC_STAT_LEFT), stats.at<int>(c, cv::CC_STAT_TOP),
+                           stats.at<int>(c, cv::CC_STAT_WIDTH), stats.at<int>(c, cv::CC_STAT_HEIGHT));
+        if (b.width > p_.scan_max_side || b.height > p_.scan_max_side) continue;
+        // Compact (people, small vehicles); thin strips are the edges of something larger.
+        if (std::max(b.width, b.height) > 3.0 * std::min(b.width, b.height)) continue;
+        // Not on the frame's edge (partly visible objects, warp borders).
+        if (b.x < 2 || b.y < 2 || b.x + b.width > size_.width - 2 || b.y + b.height > size_.height - 2) continue;
+        bool near = false;
+        for (const auto& t : taken) near = near || (grow(t, 2.0) & b).area() > 0;
+        if (near) continue;
+        ObjectDetection o;
+        o.box = b;
+        o.refined = true;
+        o.points = 0;
+        o.score = sum[static_cast<size_t>(c)] / area / T;
+        out.push_back(o);
+    }
 }
 
 FrameDetections MovingObjectDetector::process(int64_t index, const Correspondences& m, const Features& cur,
@@ -423,19 +494,29 @@ FrameDetections MovingObjectDetector::process(int64_t index, const Correspondenc
         merged = false;
         for (size_t i = 0; i < dets.size() && !merged; ++i)
             for (size_t j = i + 1; j < dets.size() && !merged; ++j) {
-                // Overlapping, or almost touching: parts of one object.
-                if (overlap_of_smaller(grow(dets[i].box, p_.merge_gap), grow(dets[j].box, p_.merge_gap)) <= 0.0) continue;
+                // Overlapping, or almost touching: parts of one object. Farther
+                // apart (up to a share of the larger region's size) when
+                // they move closely alike: fragments of one large object.
+                const bool close = overlap_of_smaller(grow(dets[i].box, p_.merge_gap), grow(dets[j].box, p_.merge_gap)) > 0.0;
+                const double side = std::max({dets[i].box.width, dets[i].box.height, dets[j].box.width, dets[j].box.height});
+                const double fgap = 0.5 * std::min(p_.fragment_gap_max, p_.fragment_gap_ratio * side);
+                const bool fragment = !close && dets[i].points >= p_.min_points && dets[j].points >= p_.min_points &&
+                                      fgap > p_.merge_gap &&
+                                      overlap_of_smaller(grow(dets[i].box, fgap), grow(dets[j].box, fgap)) > 0.0;
+                if (!close && !fragment) continue;
                 const cv::Point2d dv = dets[i].velocity - dets[j].velocity;
                 const double vmax = std::max(std::hypot(dets[i].velocity.x, dets[i].velocity.y),
                                              std::hypot(dets[j].velocity.x, dets[j].velocity.y));
-                if (std::hypot(dv.x, dv.y) > std::max(p_.cluster.velocity_tolerance, 2.0 * (dets[i].velocity_sigma + dets[j].velocity_sigma)) +
-                                                 p_.cluster.velocity_ratio * vmax)
+                const double share = fragment ? 0.5 : 1.0;
+                if (std::hypot(dv.x, dv.y) > share * (std::max(p_.cluster.velocity_tolerance, 2.0 * (dets[i].velocity_sigma + dets[j].velocity_sigma)) +
+                                                      p_.cluster.velocity_ratio * vmax))
                     continue;
                 const double wi = dets[i].points, wj = dets[j].points;
                 dets[i].box = unite(dets[i].box, dets[j].box);
                 dets[i].velocity = (dets[i].velocity * wi + dets[j].velocity * wj) * (1.0 / std::max(1.0, wi + wj));
                 dets[i].score = std::max(dets[i].score, dets[j].score);
                 dets[i].points += dets[j].points;
+                dets[i].velocity_sigma = std::min(dets[i].velocity_sigma, dets[j].velocity_sigma);
                 dets[i].refined = dets[i].refined || dets[j].refined;
                 dets.erase(dets.begin() + static_cast<long>(j));
                 merged = true;
@@ -466,6 +547,19 @@ FrameDetections MovingObjectDetector::process(int64_t index, const Correspondenc
                 dets.push_back(d);
             }
         }
+    if (p_.scan && p_.refine) {
+        std::vector<cv::Rect2d> taken;
+        for (const auto& d : dets) taken.push_back(d.box);
+        // Tracks fed by keypoints and tracks larger than a scan blob: their
+        // own parts are not new objects. Small tracks the scan itself feeds stay open.
+        // Their ghosts too: the box swept back over the 2L frames the scan looks at.
+        for (const TrackView& t : tracker_.tracks())
+            if (t.since_keypoints <= 2 || std::max(t.box.width, t.box.height) > p_.scan_max_side) {
+                const cv::Point2d back = t.velocity * (-2.0 * p_.scan_lag);
+                taken.push_back(unite(t.box, cv::Rect2d(t.box.x + back.x, t.box.y + back.y, t.box.width, t.box.height)));
+            }
+        scan_frame(taken, dets);
+    }
     std::vector<TrackDetection> tdets;
     for (const auto& d : dets) {
         TrackDetection t;

@@ -5,8 +5,9 @@
 // distance of the box centre (gated at gate_chi2, unless closer than
 // gate_min_px or overlapping at IoU >= 0.1) over the gate, plus 1 - IoU, plus
 // the Mahalanobis distance of the velocities over the gate when the detection
-// measured one (objects crossing each other move differently); pairs whose
-// box areas differ more than max_area_ratio never pair.
+// measured one (objects crossing each other move differently; a track with
+// velocity_gate_hits hits never pairs with a velocity outside the gate); pairs
+// whose box areas differ more than max_area_ratio never pair.
 //
 // Coordinates are analysis pixels of the current frame ("edge" convention:
 // pixel i spans [i, i+1)). The camera moves, so at the start of every frame
@@ -52,20 +53,31 @@ namespace aerostab {
 
 struct TrackerParams {
     int confirm_hits = 3;
+    // A track started by a detection without keypoints (the frame-difference
+    // scan) needs this many hits to be confirmed, unless keypoints join it.
+    int confirm_hits_scan = 8;
     int tentative_max_misses = 2;
     int max_misses = 15;
     double gate_chi2 = 13.8;     // Mahalanobis gate on the centre innovation (chi-square, 2 dof, 99.9 %)
     double gate_min_px = 4.0;    // a detection this close to the prediction is never gated out
+    // A track with this many hits never takes a detection whose measured
+    // velocity is outside the gate (gate_chi2) of its own: objects passing.
+    int velocity_gate_hits = 5;
     double accel = 0.1;          // px/frame^2, process noise of the velocity
     double meas_sigma = 1.0;     // px, centre measurement noise (grows with box size, see .cpp)
     double size_sigma = 0.5;     // px/frame, random walk of the box size
     double velocity_sigma = 0.3; // px/frame, noise of a detector's velocity measurement
     double min_travel = 3.0;     // analysis px over the ground before a track is reported
     double max_area_ratio = 4.0; // a detection and a track whose box areas differ more never pair
+                                 // (x4 more for a detection that contains the track: fragments joining)
     // Two measured tracks that overlap by half of the smaller box, or come
     // within duplicate_gap px of each other while moving alike (velocities
     // within max(0.3, 30 %)), are one object: the one with fewer hits ends.
     double duplicate_gap = 2.0;
+    // Fragments of one large object: two tracks moving alike within
+    // fragment_gap_ratio x the larger box's longer side of each other are one
+    // object too; a fragment that lived inside its absorber is never reported.
+    double fragment_gap_ratio = 0.5;
     // Offline stitching in finish(): a track that starts at most stitch_gap
     // frames after another ended, where the other's constant-velocity
     // extrapolation over the ground puts it (within stitch_radius + 0.2 px per
@@ -136,12 +148,14 @@ private:
         bool confirmed = false, measured = false;
         int since_keypoints = 0;
         int occluded = 0;  // consecutive frames inside a merged detection
+        bool scan_born = false;  // started by a detection without keypoints, none joined yet
+        int absorbed_by = 0;     // key of the track that absorbed this one as its fragment
         std::vector<TrackPoint> points;
         std::vector<cv::Point2d> point_ground;  // box centre over the ground, per point
         std::vector<cv::Point2d> ground;        // the same, measured points only
     };
     struct Done {
-        int id = 0;
+        int id = 0, key = 0, absorbed_by = 0;
         std::vector<TrackPoint> points;
         std::vector<cv::Point2d> ground;  // per point
     };

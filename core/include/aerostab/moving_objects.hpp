@@ -98,6 +98,11 @@ struct MovingObjectParams {
     double keypoint_extent = 0.5;
     double min_box = 3.0;          // analysis px, smallest box side
     double merge_gap = 2.0;        // regions closer than this (analysis px), moving alike, are merged
+    // Fragments of one large object: regions moving alike (velocities within
+    // half the clustering tolerance) merge across a gap of up to
+    // fragment_gap_ratio x the larger region's longer side, at most fragment_gap_max.
+    double fragment_gap_ratio = 1.0;
+    double fragment_gap_max = 24.0;   // analysis px
     // Frame difference
     bool refine = true;
     double refine_max_size = 48.0; // analysis px
@@ -107,6 +112,18 @@ struct MovingObjectParams {
     int diff_min_area = 3;         // analysis px^2
     bool track_search = true;      // frame-difference search around unmatched confirmed tracks ...
     int search_frames = 60;        // ... for at most this many frames without keypoint support
+    // Full-frame scan: small movers that have no moving keypoint at all (a
+    // 3-5 px person often has none). D = min(|I_k - I_{k-L}|, |I_k - I_{k-2L}|)
+    // over the whole frame (L = scan_lag), thresholded at
+    // max(diff_min_level, median + diff_k * 1.4826 * MAD of D) + scan_edge * |grad I_k|
+    // (registration error shows at edges); components of diff_min_area ..
+    // scan_max_area px whose box is at most scan_max_side, away from every
+    // region and track, are detections without keypoints.
+    bool scan = true;
+    int scan_lag = 10;             // frames
+    double scan_edge = 0.35;       // grey levels per grey level/px of gradient
+    int scan_max_area = 60;        // analysis px^2
+    double scan_max_side = 12.0;   // analysis px
     // Integration with the camera estimate
     bool exclude_moving = true;
     double memory_margin = 3.0;    // analysis px
@@ -178,6 +195,10 @@ private:
                  const std::vector<uint8_t>& inliers) const;
     // Frame-difference box near `seed` (analysis px); false when nothing convincing.
     bool diff_box(const cv::Rect2d& seed, double speed, cv::Rect2d& out, double& strength) const;
+    // Full-frame scan (MovingObjectParams::scan): blobs away from `taken` boxes.
+    void scan_frame(const std::vector<cv::Rect2d>& taken, std::vector<ObjectDetection>& out) const;
+    // Reference frame l back, warped into the current frame (and its validity mask).
+    void warp_reference(int l, const cv::Rect& window, cv::Mat& ref, cv::Mat& valid) const;
     cv::Matx23d pixel(const Similarity& s) const { return s.to_pixel_affine(size_.width, size_.height); }
 
     MovingObjectParams p_;
