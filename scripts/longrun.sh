@@ -40,8 +40,9 @@ run() {  # label clip
   printf '| %s | %s | %s | %.0f MB |\n' "$1" "$nin" "$wall" "$(awk -v k="$rss" 'BEGIN{print k/1024}')"
 }
 
-make_clip 60 "$T/1min.mp4"
-make_clip $((MINUTES * 60)) "$T/${MINUTES}min.mp4"
+# With LONGRUN_DIR, clips made by an earlier run are reused.
+[ -s "$T/1min.mp4" ] || make_clip 60 "$T/1min.mp4"
+[ -s "$T/${MINUTES}min.mp4" ] || make_clip $((MINUTES * 60)) "$T/${MINUTES}min.mp4"
 echo "1920x1080 30 fps, $(nproc) cores; aerohost both passes, -p detect=integrated, x264 veryfast"
 printf '\n| clip | frames | wall (h:mm:ss) | peak RSS |\n|---|---|---|---|\n'
 run 1min "$T/1min.mp4"

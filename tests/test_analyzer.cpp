@@ -55,3 +55,30 @@ TEST(Analyzer, RejectsUnknownDetectorAndWrongFrames) {
     Analyzer a(AnalysisParams{}, cv::Size(64, 64));
     EXPECT_THROW(a.analyze(cv::Mat(32, 32, CV_8UC3, cv::Scalar::all(0))), std::invalid_argument);
 }
+
+// Guided matching finds the same motion with a fraction of the comparisons;
+// when the last motion predicts badly (a sudden jerk), the analyser falls back
+// to the full search and still recovers the motion.
+TEST(Analyzer, GuidedMatchingAndItsFallback) {
+    const cv::Mat world = cv::imread(AEROSTAB_SAMPLES_DIR "/aero1.jpg");
+    ASSERT_FALSE(world.empty());
+    AnalysisParams full, guided;
+    full.threads = guided.threads = 1;
+    guided.match_radius = 0.1;
+    Analyzer a(full, world.size()), g(guided, world.size());
+    // Steady motion for 3 frames, then a jerk of 60 px (far outside 0.1 x 480 = 48 px of the prediction).
+    const Similarity step = Similarity::from_params(1.0, 0.004, 5.0, -3.0);
+    const Similarity jerk = Similarity::from_params(1.0, 0.0, -60.0, 40.0);
+    Similarity pose;
+    for (int k = 0; k < 5; ++k) {
+        const Similarity m = k == 4 ? jerk : step;
+        if (k > 0) pose = m.after(pose);
+        const cv::Mat f = view(world, pose);
+        const FrameRecord ra = a.analyze(f).record, rg = g.analyze(f).record;
+        if (k == 0) continue;
+        ASSERT_FALSE(rg.flags & kFlagFailed) << "frame " << k;
+        EXPECT_LT(corner_distance(rg.motion(), m, world.cols, world.rows), 0.3) << "frame " << k;
+        EXPECT_LT(corner_distance(ra.motion(), m, world.cols, world.rows), 0.3) << "frame " << k;
+        EXPECT_GT(rg.inliers, ra.inliers * 9 / 10) << "frame " << k;
+    }
+}

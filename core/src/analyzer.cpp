@@ -22,6 +22,7 @@ std::vector<std::pair<std::string, std::string>> AnalysisParams::describe() cons
             {"grid", std::to_string(detector_params.grid_cols)},
             {"contrast", d(detector_params.contrast_threshold)},
             {"ratio", d(ratio)},
+            {"match_radius", d(match_radius)},
             {"model", model},
             {"ransac_alpha", d(ransac.alpha)},
             {"ransac_sigma", d(ransac.sigma)},
@@ -198,12 +199,24 @@ FrameAnalysis Analyzer::estimate(int64_t index, Features cur, const cv::Mat& gra
     const bool bridged = prev_blank && ref_index_ >= 0 && index - ref_index_ <= params_.max_bridge &&
                          index - ref_index_ > 1;
     const Features& base = bridged ? ref_ : prev_;
-    r.matches = match_ratio(base, cur, params_.ratio);
+    // Centre the coordinates: the similarity is estimated about the frame centre.
+    const cv::Point2d ca((analysis_size_.width - 1) * 0.5, (analysis_size_.height - 1) * 0.5);
+    bool full = true;
+    if (params_.match_radius > 0.0 && have_last_motion_ && !bridged) {
+        const Similarity back = last_motion_.inverse();
+        r.matches = match_guided(base, cur, params_.ratio, params_.match_radius * analysis_size_.width,
+                                 [&](const cv::Point2f& q) {
+                                     const cv::Point2d p = back.apply(cv::Point2d(q.x, q.y) - ca) + ca;
+                                     return cv::Point2f(static_cast<float>(p.x), static_cast<float>(p.y));
+                                 });
+        // A wrong prediction leaves few matches: search everything instead.
+        const size_t enough = std::max<size_t>(4 * static_cast<size_t>(params_.ransac.min_inliers), last_matches_ / 2);
+        full = r.matches.prev.size() < enough;
+    }
+    if (full) r.matches = match_ratio(base, cur, params_.ratio);
     r.record.matches = static_cast<int>(r.matches.prev.size());
     const size_t n = r.matches.prev.size();
 
-    // Centre the coordinates: the similarity is estimated about the frame centre.
-    const cv::Point2d ca((analysis_size_.width - 1) * 0.5, (analysis_size_.height - 1) * 0.5);
     std::vector<cv::Point2d> src(n), dst(n);
     for (size_t i = 0; i < n; ++i) {
         src[i] = r.matches.prev[i] - ca;
@@ -326,6 +339,11 @@ FrameAnalysis Analyzer::estimate(int64_t index, Features cur, const cv::Mat& gra
         return r;  // identity motion; pass 2 interpolates across it
     }
     if (bridged) r.record.flags |= kFlagBridge;
+    else {
+        last_motion_ = m;
+        have_last_motion_ = true;
+        last_matches_ = r.record.matches;
+    }
     r.record.scale = s;
     r.record.angle = a;
     r.record.tx = tx;

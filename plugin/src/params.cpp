@@ -21,6 +21,9 @@ const aerostab_param_info kParams[] = {
     {"grid", AEROSTAB_PARAM_INT, "8", 1, 64, nullptr, "grid cells across the frame for spreading keypoints"},
     {"contrast", AEROSTAB_PARAM_DOUBLE, "0.02", 0.001, 0.2, nullptr, "SIFT contrast threshold"},
     {"ratio", AEROSTAB_PARAM_DOUBLE, "0.8", 0.1, 1.0, nullptr, "Lowe ratio test: nearest/second-nearest below this"},
+    {"match_radius", AEROSTAB_PARAM_DOUBLE, "0", 0.0, 1.0, nullptr,
+     "guided matching: search radius (fraction of the analysis width) around where the last motion predicts each "
+     "keypoint; 0 = compare every keypoint with every keypoint"},
     {"model", AEROSTAB_PARAM_ENUM, "similarity", 0, 0, "similarity|translation", "global motion model"},
     {"ransac_alpha", AEROSTAB_PARAM_DOUBLE, "0.95", 0.5, 0.9999, nullptr,
      "chi-square confidence of the RANSAC inlier test"},
@@ -98,6 +101,14 @@ const aerostab_param_info kParams[] = {
      "search the frame difference around confirmed tracks that got no keypoint region"},
     {"detect_search_frames", AEROSTAB_PARAM_INT, "60", 0, 100000, nullptr,
      "... for at most this many frames without keypoint support"},
+    {"detect_scan", AEROSTAB_PARAM_BOOL, "1", 0, 0, nullptr,
+     "full-frame frame-difference scan for small movers without moving keypoints"},
+    {"detect_scan_lag", AEROSTAB_PARAM_INT, "10", 1, 200, nullptr,
+     "scan: D = min(|I_k - I_k-L|, |I_k - I_k-2L|), L frames (at most detect_diff_lag)"},
+    {"detect_scan_edge", AEROSTAB_PARAM_DOUBLE, "0.35", 0, 100, nullptr,
+     "scan: threshold grows by this times the gradient magnitude (registration error at edges)"},
+    {"detect_fragment_gap", AEROSTAB_PARAM_DOUBLE, "1", 0, 100, nullptr,
+     "regions moving closely alike merge across up to this x the larger one's side (fragments of a large object)"},
     {"detect_exclude", AEROSTAB_PARAM_BOOL, "1", 0, 0, nullptr,
      "integrated: keep moving keypoints and remembered object regions out of the camera motion"},
     {"detect_memory_margin", AEROSTAB_PARAM_DOUBLE, "3", 0, 1000, nullptr,
@@ -107,6 +118,10 @@ const aerostab_param_info kParams[] = {
     {"detect_registration", AEROSTAB_PARAM_ENUM, "identity", 0, 0, "identity|similarity",
      "after: stabilized frames taken as registered (the paper's baseline) or registered again"},
     {"track_confirm", AEROSTAB_PARAM_INT, "3", 1, 1000, nullptr, "hits that confirm a track"},
+    {"track_confirm_scan", AEROSTAB_PARAM_INT, "8", 1, 1000, nullptr,
+     "hits that confirm a track started by the scan (no keypoints)"},
+    {"track_fragment_gap", AEROSTAB_PARAM_DOUBLE, "0.5", 0, 100, nullptr,
+     "tracks moving closely alike within this x the larger box's side are one object"},
     {"track_tentative_misses", AEROSTAB_PARAM_INT, "2", 0, 1000, nullptr,
      "a tentative track missing more frames in a row is dropped"},
     {"track_max_misses", AEROSTAB_PARAM_INT, "15", 0, 100000, nullptr,
@@ -233,6 +248,7 @@ AnalysisParams analysis_params(const std::map<std::string, std::string>& v) {
     a.detector_params.grid_cols = integer(v, "grid");
     a.detector_params.contrast_threshold = num(v, "contrast");
     a.ratio = num(v, "ratio");
+    a.match_radius = num(v, "match_radius");
     a.model = v.at("model");
     a.ransac.alpha = num(v, "ransac_alpha");
     a.ransac.sigma = num(v, "ransac_sigma");
@@ -286,6 +302,12 @@ MovingObjectParams object_params(const std::map<std::string, std::string>& v) {
     o.diff_min_area = integer(v, "detect_diff_min_area");
     o.track_search = v.at("detect_search") == "1";
     o.search_frames = integer(v, "detect_search_frames");
+    o.scan = v.at("detect_scan") == "1";
+    o.scan_lag = integer(v, "detect_scan_lag");
+    o.scan_edge = num(v, "detect_scan_edge");
+    o.fragment_gap_ratio = num(v, "detect_fragment_gap");
+    o.tracker.confirm_hits_scan = integer(v, "track_confirm_scan");
+    o.tracker.fragment_gap_ratio = num(v, "track_fragment_gap");
     o.exclude_moving = v.at("detect_exclude") == "1";
     o.memory_margin = num(v, "detect_memory_margin");
     o.min_background_share = num(v, "detect_background_share");

@@ -28,6 +28,11 @@ struct AnalysisParams {
     std::string detector = "sift";
     DetectorParams detector_params;
     double ratio = 0.8;        // Lowe ratio test
+    // Guided matching (matcher.hpp): search radius as a fraction of the
+    // analysis width around the position the last motion predicts; 0 = every
+    // keypoint against every keypoint. Falls back to the full search when the
+    // guided one finds too few matches.
+    double match_radius = 0.0;
     std::string model = "similarity";
     RansacParams ransac;
     // Motions beyond these are implausible between consecutive frames and are flagged as failed.
@@ -121,6 +126,9 @@ private:
     std::unique_ptr<MotionModel> model_;
     Features prev_;
     cv::Mat prev_thumb_;
+    Similarity last_motion_;  // the last good motion (centred analysis px): guided matching's prediction
+    bool have_last_motion_ = false;
+    int last_matches_ = 0;
     Features ref_;            // the last frame with texture (bridges blank frames)
     cv::Mat ref_thumb_;
     int64_t ref_index_ = -1;
