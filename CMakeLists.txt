@@ -18,6 +18,18 @@ if(AEROSTAB_SANITIZE)
   add_link_options(-fsanitize=address,undefined)
 endif()
 
+# libFuzzer targets (fuzz/, scripts/fuzz.sh): clang only, in a build directory of
+# their own. Every library gets coverage instrumentation and ASan+UBSan; only
+# the fuzz_* executables link libFuzzer's main.
+option(AEROSTAB_FUZZ "Build the libFuzzer targets in fuzz/ (clang only)" OFF)
+if(AEROSTAB_FUZZ)
+  if(NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
+    message(FATAL_ERROR "AEROSTAB_FUZZ needs clang (configure with CC=clang CXX=clang++)")
+  endif()
+  add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+
 option(AEROSTAB_BUILD_TESTS "Build the test suite" ON)
 
 find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc features2d calib3d imgcodecs)
@@ -29,6 +41,9 @@ add_subdirectory(core)
 add_subdirectory(plugin)
 add_subdirectory(host)
 add_subdirectory(eval)
+if(AEROSTAB_FUZZ)
+  add_subdirectory(fuzz)
+endif()
 if(AEROSTAB_BUILD_TESTS)
   enable_testing()
   find_package(GTest REQUIRED)

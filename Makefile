@@ -3,7 +3,7 @@ BUILD ?= build
 JOBS ?= $(shell nproc)
 CMAKE_FLAGS ?=
 
-.PHONY: all deps build demo test sanitize clean
+.PHONY: all deps build demo test sanitize fuzz clean
 
 all: build
 
@@ -21,9 +21,24 @@ demo: build
 test: build
 	cd $(BUILD) && ctest --output-on-failure -j $(JOBS)
 
-# The whole suite under AddressSanitizer + UndefinedBehaviorSanitizer.
+# The whole suite under AddressSanitizer + UndefinedBehaviorSanitizer. Every
+# report of every process goes to build-asan/sanitizer-reports/ (log_path), so
+# one in a child whose failure a test expects (aerohost exits 1, as ASan does)
+# still fails the run.
+SAN_REPORTS = $(CURDIR)/build-asan/sanitizer-reports
 sanitize:
-	$(MAKE) test BUILD=build-asan CMAKE_FLAGS="-DAEROSTAB_SANITIZE=ON -DCMAKE_BUILD_TYPE=RelWithDebInfo"
+	rm -rf $(SAN_REPORTS) && mkdir -p $(SAN_REPORTS)
+	@status=0; \
+	ASAN_OPTIONS=log_path=$(SAN_REPORTS)/asan UBSAN_OPTIONS=log_path=$(SAN_REPORTS)/ubsan:print_stacktrace=1 \
+	  $(MAKE) test BUILD=build-asan CMAKE_FLAGS="-DAEROSTAB_SANITIZE=ON -DCMAKE_BUILD_TYPE=RelWithDebInfo" || status=$$?; \
+	if [ -n "$$(ls -A $(SAN_REPORTS))" ]; then \
+	  echo "sanitize: sanitizer reports in $(SAN_REPORTS):"; head -n 60 $(SAN_REPORTS)/*; status=1; fi; \
+	exit $$status
+
+# libFuzzer targets (fuzz/) built with clang in build-fuzz, each run FUZZ_SECONDS.
+FUZZ_SECONDS ?= 60
+fuzz: deps
+	scripts/fuzz.sh $(FUZZ_SECONDS)
 
 clean:
-	rm -rf $(BUILD) build-asan out
+	rm -rf $(BUILD) build-asan build-fuzz out

@@ -12,6 +12,8 @@ PACKAGES=(
   ffmpeg            # test clips and the vid.stab / deshake baselines
   libopencv-videostab-dev  # aeroeval videostab: the OpenCV baseline (libopencv-dev pulls it in too)
   gnuplot-nox       # aeroeval compare: the per-frame PSNR plot (PNG)
+  time              # scripts/longrun.sh: peak memory (/usr/bin/time -v)
+  clang libclang-rt-14-dev  # make fuzz: clang and its libFuzzer runtime
   # frei0r filter (plugin/src/frei0r_adapter.cpp) and its tests in real hosts:
   frei0r-plugins-dev               # frei0r.h
   melt                             # MLT's CLI (the engine of Kdenlive and Shotcut)

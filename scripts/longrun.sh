@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # Long-run memory benchmark: a generated shaky 1080p clip of MINUTES minutes
-# (default 10) is stabilized by aerohost (both passes, detection on), and the
+# (default 10) is stabilized by aerohost (both passes, default parameters, so detection on), and the
 # peak resident memory is read off /usr/bin/time -v. A 1-minute clip is run
 # first, so the two peaks show whether memory grows with length.
 #   scripts/longrun.sh [BUILD_DIR] [MINUTES]
@@ -30,7 +30,7 @@ frames_of() {
 run() {  # label clip
   local clip=$2 out="$T/$1.stab.mp4" log="$T/$1.log"
   $TIME -v "$BUILD/host/aerohost" -f "$BUILD/aerostab.so" "$clip" -o "$out" --log "$log" \
-    --preset veryfast -q -p detect=integrated 2>"$T/$1.time"
+    --preset ultrafast -q 2>"$T/$1.time"
   local rss wall nin nout
   rss=$(awk -F: '/Maximum resident set size/ {gsub(/ /, "", $2); print $2}' "$T/$1.time")
   wall=$(awk -F': ' '/Elapsed \(wall clock\)/ {print $2}' "$T/$1.time")
@@ -43,7 +43,7 @@ run() {  # label clip
 # With LONGRUN_DIR, clips made by an earlier run are reused.
 [ -s "$T/1min.mp4" ] || make_clip 60 "$T/1min.mp4"
 [ -s "$T/${MINUTES}min.mp4" ] || make_clip $((MINUTES * 60)) "$T/${MINUTES}min.mp4"
-echo "1920x1080 30 fps, $(nproc) cores; aerohost both passes, -p detect=integrated, x264 veryfast"
+echo "1920x1080 30 fps, $(nproc) cores; aerohost both passes, defaults (detection on), x264 ultrafast"
 printf '\n| clip | frames | wall (h:mm:ss) | peak RSS |\n|---|---|---|---|\n'
 run 1min "$T/1min.mp4"
 run "${MINUTES}min" "$T/${MINUTES}min.mp4"

@@ -1,4 +1,11 @@
 # Unit tests of core/ and the plugin ABI; host/ and eval/ tests live in their subfolders.
+
+# GCC 12 with -fsanitize=address warns maybe-uninitialized inside libstdc++'s
+# <regex> (std::function in _State, used by the e2e and frei0r tests): a known
+# false positive of that pairing, not of our code.
+if(AEROSTAB_SANITIZE AND CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
+  add_compile_options(-Wno-maybe-uninitialized)
+endif()
 add_executable(core_tests
   test_similarity.cpp
   test_ransac.cpp
@@ -6,6 +13,7 @@ add_executable(core_tests
   test_analysis_log.cpp
   test_render_plan.cpp
   test_analyzer.cpp
+  test_robustness.cpp
 )
 target_link_libraries(core_tests PRIVATE aerostab_core GTest::gtest_main)
 target_compile_definitions(core_tests PRIVATE AEROSTAB_SAMPLES_DIR="${PROJECT_SOURCE_DIR}/samples")
@@ -16,8 +24,18 @@ gtest_discover_tests(core_tests DISCOVERY_TIMEOUT 60)
 # clip tests take a few seconds each; they print their figures ("[ figures  ]").
 add_executable(detection_tests test_moving_objects.cpp)
 target_link_libraries(detection_tests PRIVATE aerostab_core GTest::gtest_main)
+# The aeroeval synth scenes and scores (tests/test_moving_objects.cpp, SynthScene).
+if(TARGET aerostab_eval)
+  target_link_libraries(detection_tests PRIVATE aerostab_eval)
+  target_compile_definitions(detection_tests PRIVATE AEROSTAB_HAVE_EVAL=1)
+endif()
 target_compile_definitions(detection_tests PRIVATE AEROSTAB_SAMPLES_DIR="${PROJECT_SOURCE_DIR}/samples")
 gtest_discover_tests(detection_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300 LABELS detection)
+
+# Regression tests for the findings of the fuzz targets (fuzz/, scripts/fuzz.sh).
+add_executable(parser_regression_tests test_parsers_fuzz_regressions.cpp)
+target_link_libraries(parser_regression_tests PRIVATE aerostab_core aerostab_eval GTest::gtest_main)
+gtest_discover_tests(parser_regression_tests DISCOVERY_TIMEOUT 60)
 
 add_executable(plugin_tests test_plugin_abi.cpp test_plugin_objects.cpp)
 target_link_libraries(plugin_tests PRIVATE aerostab_plugin_abi GTest::gtest_main ${CMAKE_DL_LIBS} ${OpenCV_LIBS})

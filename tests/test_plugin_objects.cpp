@@ -205,6 +205,7 @@ TEST(PluginObjects, NoDetectionNoObjects) {
     const std::string log = temp_path("objects_none.log");
     aerostab_instance* inst = api->create();
     ASSERT_EQ(api->set_param(inst, "log", log.c_str()), AEROSTAB_OK);
+    ASSERT_EQ(api->set_param(inst, "detect", "none"), AEROSTAB_OK);
     size_t n = 0;
     EXPECT_EQ(api->get_objects(inst, 0, AEROSTAB_COORDS_INPUT, nullptr, 0, &n), AEROSTAB_ERR_STATE);  // no log yet
     pass1(api, inst, clip);

@@ -5,6 +5,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <istream>
+#include <limits>
 #include <ostream>
 #include <stdexcept>
 
@@ -23,8 +24,17 @@ bool parseField(const std::string& s, double& v) {
     return *end == '\0' && errno != ERANGE && std::isfinite(v);
 }
 
+// An integer field: int(v) of a value outside int's range is undefined.
+bool intField(double v, int& out) {
+    if (v != std::floor(v) || v < double(std::numeric_limits<int>::min()) || v > double(std::numeric_limits<int>::max()))
+        return false;
+    out = int(v);
+    return true;
+}
+
 std::string fmt(double v) {
-    char buf[64];
+    // %.2f of a large value has up to 309 integer digits: size the buffer for it.
+    char buf[400];
     std::snprintf(buf, sizeof buf, "%.2f", v);
     std::string s = buf;
     // Trim trailing zeros ("12.50" -> "12.5", "3.00" -> "3").
@@ -61,18 +71,17 @@ std::vector<MotRow> readMot(std::istream& in, MotKind kind, const std::string& n
             throw std::runtime_error(name + ": line " + std::to_string(lineno) + ": expected at least 6 fields " +
                                      "(frame,id,left,top,width,height), got " + std::to_string(f.size()));
         MotRow r;
-        if (f[0] < 1 || f[0] != std::floor(f[0]))
+        if (!intField(f[0], r.frame) || r.frame < 1)
             throw std::runtime_error(name + ": line " + std::to_string(lineno) + ": frame must be an integer >= 1");
-        if (f[1] != std::floor(f[1]))
+        if (!intField(f[1], r.id))
             throw std::runtime_error(name + ": line " + std::to_string(lineno) + ": id must be an integer");
         if (f[4] < 0 || f[5] < 0)
             throw std::runtime_error(name + ": line " + std::to_string(lineno) + ": negative width or height");
-        r.frame = int(f[0]);
-        r.id = int(f[1]);
         r.box = cv::Rect2d(f[2], f[3], f[4], f[5]);
         if (kind == MotKind::GroundTruth) {
             r.conf = f.size() > 6 ? (f[6] != 0.0 ? 1.0 : 0.0) : 1.0;
-            r.cls = f.size() > 7 ? int(f[7]) : -1;
+            if (f.size() > 7 && !intField(f[7], r.cls))
+                throw std::runtime_error(name + ": line " + std::to_string(lineno) + ": class must be an integer");
             r.visibility = f.size() > 8 ? f[8] : 1.0;
         } else {
             r.conf = f.size() > 6 ? f[6] : 1.0;

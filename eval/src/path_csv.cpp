@@ -1,13 +1,29 @@
 #include "aeroeval/path_csv.hpp"
 
+#include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <istream>
 #include <ostream>
-#include <sstream>
 #include <stdexcept>
 
 namespace aeroeval {
+namespace {
+
+// The whole cell is one finite number (blanks and a CR around it allowed):
+// "1x", "nan" and "" are malformed, not 1, NaN and a missing column.
+bool parseCell(const std::string& cell, double& v) {
+    size_t a = 0, b = cell.size();
+    while (a < b && (cell[a] == ' ' || cell[a] == '\t')) ++a;
+    while (b > a && (cell[b - 1] == ' ' || cell[b - 1] == '\t' || cell[b - 1] == '\r')) --b;
+    if (a == b) return false;
+    const std::string t = cell.substr(a, b - a);
+    char* end = nullptr;
+    v = std::strtod(t.c_str(), &end);  // overflow gives inf; underflow (denormals the writer prints) is fine
+    return *end == '\0' && std::isfinite(v);
+}
+
+}  // namespace
 
 std::string pathCsvHeader() {
     std::string h = "frame";
@@ -44,17 +60,19 @@ PathRecord readPathCsv(std::istream& in) {
     while (std::getline(in, line)) {
         ++lineno;
         if (line.empty() || line == "\r") continue;
-        std::stringstream ss(line);
-        std::string cell;
         std::vector<double> v;
-        while (std::getline(ss, cell, ',')) {
-            char* end = nullptr;
-            const double x = std::strtod(cell.c_str(), &end);
-            if (end == cell.c_str()) throw std::runtime_error("path CSV: bad number on line " + std::to_string(lineno));
-            v.push_back(x);
+        size_t pos = 0;
+        while (true) {  // every cell, also an empty last one ("1,2,")
+            const size_t comma = line.find(',', pos);
+            const std::string cell = line.substr(pos, comma == std::string::npos ? std::string::npos : comma - pos);
+            if (!parseCell(cell, v.emplace_back()))
+                throw std::runtime_error("path CSV: bad number on line " + std::to_string(lineno));
+            if (comma == std::string::npos) break;
+            pos = comma + 1;
         }
         if (v.size() != 19) throw std::runtime_error("path CSV: expected 19 columns on line " + std::to_string(lineno));
-        if (int(v[0]) != int(rec.truth.size()))
+        // Compared as doubles: int() of a huge or fractional index is undefined or wrong.
+        if (v[0] != double(rec.truth.size()))
             throw std::runtime_error("path CSV: frames out of order on line " + std::to_string(lineno));
         rec.truth.push_back(Mat3(&v[1]));
         rec.intended.push_back(Mat3(&v[10]));

@@ -21,7 +21,7 @@ const aerostab_param_info kParams[] = {
     {"grid", AEROSTAB_PARAM_INT, "8", 1, 64, nullptr, "grid cells across the frame for spreading keypoints"},
     {"contrast", AEROSTAB_PARAM_DOUBLE, "0.02", 0.001, 0.2, nullptr, "SIFT contrast threshold"},
     {"ratio", AEROSTAB_PARAM_DOUBLE, "0.8", 0.1, 1.0, nullptr, "Lowe ratio test: nearest/second-nearest below this"},
-    {"match_radius", AEROSTAB_PARAM_DOUBLE, "0", 0.0, 1.0, nullptr,
+    {"match_radius", AEROSTAB_PARAM_DOUBLE, "0.1", 0.0, 1.0, nullptr,
      "guided matching: search radius (fraction of the analysis width) around where the last motion predicts each "
      "keypoint; 0 = compare every keypoint with every keypoint"},
     {"model", AEROSTAB_PARAM_ENUM, "similarity", 0, 0, "similarity|translation", "global motion model"},
@@ -53,8 +53,8 @@ const aerostab_param_info kParams[] = {
     {"interpolation", AEROSTAB_PARAM_ENUM, "bilinear", 0, 0, "bilinear|bicubic|nearest", "warp interpolation"},
     // Moving objects (core/include/aerostab/moving_objects.hpp, kalman_tracker.hpp).
     // Distances are analysis pixels, speeds analysis pixels per frame.
-    {"detect", AEROSTAB_PARAM_ENUM, "none", 0, 0, "none|integrated|after",
-     "moving objects: integrated = from pass 1's keypoints, kept out of the camera motion, tracks in the log; "
+    {"detect", AEROSTAB_PARAM_ENUM, "integrated", 0, 0, "none|integrated|after",
+     "moving objects: none = off; integrated = from pass 1's keypoints, kept out of the camera motion, tracks in the log; "
      "after = the same detector on pass 2's stabilized frames (paper 5.3.1 baseline)"},
     {"detect_rule", AEROSTAB_PARAM_ENUM, "robust", 0, 0, "robust|mean",
      "moving-keypoint threshold: robust = median + k*MAD of inlier residuals over 1..detect_window frames; "
@@ -109,6 +109,8 @@ const aerostab_param_info kParams[] = {
      "scan: threshold grows by this times the gradient magnitude (registration error at edges)"},
     {"detect_fragment_gap", AEROSTAB_PARAM_DOUBLE, "1", 0, 100, nullptr,
      "regions moving closely alike merge across up to this x the larger one's side (fragments of a large object)"},
+    {"detect_fragment_max", AEROSTAB_PARAM_DOUBLE, "24", 0, 10000, nullptr,
+     "... and at most this many analysis px"},
     {"detect_exclude", AEROSTAB_PARAM_BOOL, "1", 0, 0, nullptr,
      "integrated: keep moving keypoints and remembered object regions out of the camera motion"},
     {"detect_memory_margin", AEROSTAB_PARAM_DOUBLE, "3", 0, 1000, nullptr,
@@ -141,6 +143,8 @@ const aerostab_param_info kParams[] = {
     {"track_stitch_gap", AEROSTAB_PARAM_INT, "30", 0, 100000, nullptr,
      "offline: a track starting at most this many frames after another ended where it was heading continues it"},
     {"track_stitch_radius", AEROSTAB_PARAM_DOUBLE, "6", 0, 100000, nullptr, "... within this (+0.2 px per gap frame)"},
+    {"track_backfill", AEROSTAB_PARAM_INT, "30", 0, 100000, nullptr,
+     "offline: a track is extended back over the ground this many frames at most (detection lags an object's appearance)"},
     {"draw_tracks", AEROSTAB_PARAM_BOOL, "0", 0, 0, nullptr, "pass 2: draw the tracks (red boxes and ids) on the output"},
 };
 constexpr int kParamCount = sizeof kParams / sizeof kParams[0];
@@ -306,6 +310,7 @@ MovingObjectParams object_params(const std::map<std::string, std::string>& v) {
     o.scan_lag = integer(v, "detect_scan_lag");
     o.scan_edge = num(v, "detect_scan_edge");
     o.fragment_gap_ratio = num(v, "detect_fragment_gap");
+    o.fragment_gap_max = num(v, "detect_fragment_max");
     o.tracker.confirm_hits_scan = integer(v, "track_confirm_scan");
     o.tracker.fragment_gap_ratio = num(v, "track_fragment_gap");
     o.exclude_moving = v.at("detect_exclude") == "1";
@@ -324,6 +329,7 @@ MovingObjectParams object_params(const std::map<std::string, std::string>& v) {
     o.tracker.max_area_ratio = num(v, "track_area_ratio");
     o.tracker.stitch_gap = integer(v, "track_stitch_gap");
     o.tracker.stitch_radius = num(v, "track_stitch_radius");
+    o.tracker.backfill = integer(v, "track_backfill");
     return o;
 }
 

@@ -20,6 +20,30 @@ foreach(_p AEROSTAB_MELT AEROSTAB_GST_LAUNCH AEROSTAB_GST_INSPECT)
   endif()
 endforeach()
 
+# Under AEROSTAB_SANITIZE the filter is instrumented but ffmpeg, melt and
+# GStreamer are not: the ASan runtime must come first in the process, so the
+# host commands preload it (and UBSan's). Leak checking is off in those
+# processes only: LSan would report the hosts' own exit-time allocations and
+# fail them; our code's leaks are caught by the ABI and core tests.
+set(_host_cmd_prefix "")
+if(AEROSTAB_SANITIZE)
+  if(NOT CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
+    message(WARNING "tests/frei0r: preloading the sanitizer runtimes into the hosts is set up for gcc only")
+  endif()
+  execute_process(COMMAND ${CMAKE_CXX_COMPILER} -print-file-name=libasan.so
+                  OUTPUT_VARIABLE _asan_rt OUTPUT_STRIP_TRAILING_WHITESPACE)
+  execute_process(COMMAND ${CMAKE_CXX_COMPILER} -print-file-name=libubsan.so
+                  OUTPUT_VARIABLE _ubsan_rt OUTPUT_STRIP_TRAILING_WHITESPACE)
+  # $ASAN_OPTIONS is the shell's at run time (make sanitize sets log_path); detect_leaks=0 last wins.
+  set(_host_cmd_prefix "env LD_PRELOAD=${_asan_rt}:${_ubsan_rt} ASAN_OPTIONS=$ASAN_OPTIONS:detect_leaks=0 ")
+endif()
+foreach(_p AEROSTAB_FFMPEG AEROSTAB_MELT AEROSTAB_GST_LAUNCH AEROSTAB_GST_INSPECT)
+  set(${_p}_CMD "")
+  if(${_p})
+    set(${_p}_CMD "${_host_cmd_prefix}${${_p}}")
+  endif()
+endforeach()
+
 add_executable(frei0r_host_tests test_frei0r_hosts.cpp)
 target_link_libraries(frei0r_host_tests PRIVATE GTest::gtest_main)
 add_dependencies(frei0r_host_tests aerostab_frei0r aerostab_plugin aerohost aeroeval)
@@ -28,11 +52,11 @@ target_compile_definitions(frei0r_host_tests PRIVATE
   ABI_PLUGIN="$<TARGET_FILE:aerostab_plugin>"
   AEROHOST_BIN="$<TARGET_FILE:aerohost>"
   AEROEVAL_BIN="$<TARGET_FILE:aeroeval>"
-  FFMPEG_BIN="${AEROSTAB_FFMPEG}"
+  FFMPEG_BIN="${AEROSTAB_FFMPEG_CMD}"
   FFPROBE_BIN="${AEROSTAB_FFPROBE}"
-  MELT_BIN="${AEROSTAB_MELT}"
-  GST_LAUNCH_BIN="${AEROSTAB_GST_LAUNCH}"
-  GST_INSPECT_BIN="${AEROSTAB_GST_INSPECT}"
+  MELT_BIN="${AEROSTAB_MELT_CMD}"
+  GST_LAUNCH_BIN="${AEROSTAB_GST_LAUNCH_CMD}"
+  GST_INSPECT_BIN="${AEROSTAB_GST_INSPECT_CMD}"
   SAMPLES_DIR="${PROJECT_SOURCE_DIR}/samples"
   FREI0R_TEST_DIR="${CMAKE_CURRENT_BINARY_DIR}/frei0r-test-data")
 
@@ -50,7 +74,8 @@ aerostab_frei0r_test(ffmpeg_without_frame_times Frei0r.FfmpegWithoutFrameTimes F
 aerostab_frei0r_test(melt_two_pass Frei0r.MeltTwoPass
   FIXTURES_REQUIRED frei0r_clips FIXTURES_SETUP frei0r_melt_log)
 aerostab_frei0r_test(melt_threads Frei0r.MeltThreadsGiveTheSameLog)
-set_tests_properties(frei0r.melt_threads PROPERTIES FIXTURES_REQUIRED "frei0r_clips;frei0r_melt_log")
+set_tests_properties(frei0r.melt_threads PROPERTIES FIXTURES_REQUIRED "frei0r_clips;frei0r_melt_log" TIMEOUT 480)
+aerostab_frei0r_test(ffmpeg_draws_tracks Frei0r.FfmpegDrawsTracks FIXTURES_REQUIRED frei0r_clips)
 aerostab_frei0r_test(gst_two_pass Frei0r.GstTwoPass FIXTURES_REQUIRED frei0r_clips)
 aerostab_frei0r_test(ffmpeg_bad_logs Frei0r.FfmpegBadLogs FIXTURES_REQUIRED frei0r_clips)
 aerostab_frei0r_test(melt_bad_logs Frei0r.MeltBadLogs FIXTURES_REQUIRED frei0r_clips)

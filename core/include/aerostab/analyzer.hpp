@@ -32,7 +32,7 @@ struct AnalysisParams {
     // analysis width around the position the last motion predicts; 0 = every
     // keypoint against every keypoint. Falls back to the full search when the
     // guided one finds too few matches.
-    double match_radius = 0.0;
+    double match_radius = 0.1;
     std::string model = "similarity";
     RansacParams ransac;
     // Motions beyond these are implausible between consecutive frames and are flagged as failed.

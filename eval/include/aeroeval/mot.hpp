@@ -30,8 +30,9 @@ struct MotRow {
 enum class MotKind { GroundTruth, Results };
 
 // Throws std::runtime_error naming `name` and the line on a malformed line
-// (fewer than 6 fields, a field that is not a number, frame < 1, negative
-// width/height). Empty lines and lines starting with '#' are skipped.
+// (fewer than 6 fields, a field that is not a number, frame < 1, a frame, id
+// or class that is not an integer in int's range, negative width/height).
+// Empty lines and lines starting with '#' are skipped.
 std::vector<MotRow> readMot(std::istream& in, MotKind kind, const std::string& name);
 
 void writeMotGroundTruth(std::ostream& out, const std::vector<MotRow>& rows);
