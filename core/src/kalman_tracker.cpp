@@ -417,11 +417,13 @@ std::vector<FinishedTrack> MultiTracker::finish() {
     }
 
     std::vector<FinishedTrack> out;
+    std::vector<std::vector<std::pair<int64_t, cv::Point2d>>> measured_of;  // per out: measured frames over the ground
     for (size_t h = 0; h < done.size(); ++h) {
         if (prev[h] >= 0) continue;  // not the head of a chain
         FinishedTrack f;
         f.id = done[h].id;
         std::vector<cv::Point2d> measured;
+        std::vector<std::pair<int64_t, cv::Point2d>> mf;
         for (long c = static_cast<long>(h); c >= 0; c = next[static_cast<size_t>(c)]) {
             const Done& D = done[static_cast<size_t>(c)];
             if (!f.points.empty()) {  // fill the gap over the ground
@@ -445,14 +447,87 @@ std::vector<FinishedTrack> MultiTracker::finish() {
             }
             for (size_t i = 0; i < D.points.size(); ++i) {
                 f.points.push_back(D.points[i]);
-                if (D.points[i].measured) measured.push_back(D.ground[i]);
+                if (D.points[i].measured) {
+                    measured.push_back(D.ground[i]);
+                    mf.emplace_back(D.points[i].frame, D.ground[i]);
+                }
             }
         }
         if (travel(measured) < p_.min_travel) continue;
         out.push_back(std::move(f));
+        measured_of.push_back(std::move(mf));
     }
+    backfill(out, measured_of);
     std::sort(out.begin(), out.end(), [](const FinishedTrack& a, const FinishedTrack& b) { return a.id < b.id; });
     return out;
+}
+
+void MultiTracker::backfill(std::vector<FinishedTrack>& out,
+                            const std::vector<std::vector<std::pair<int64_t, cv::Point2d>>>& measured) const {
+    if (p_.backfill <= 0 || frame_size_.width <= 0 || frame_size_.height <= 0 || first_frame_ < 0) return;
+    // Who is where: every reported box per frame, so a backfilled box never
+    // lands on another track (one that object had before, or a neighbour).
+    std::vector<std::vector<std::pair<size_t, cv::Rect2d>>> at(ground_from_frame_.size());
+    auto slot = [&](int64_t fr) { return static_cast<size_t>(fr - first_frame_); };
+    for (size_t i = 0; i < out.size(); ++i)
+        for (const TrackPoint& p : out[i].points)
+            if (p.frame >= first_frame_ && slot(p.frame) < at.size()) at[slot(p.frame)].emplace_back(i, p.box);
+    const cv::Rect2d frame(1.0, 1.0, frame_size_.width - 2.0, frame_size_.height - 2.0);
+    for (size_t i = 0; i < out.size(); ++i) {
+        const auto& m = measured[i];
+        FinishedTrack& f = out[i];
+        if (m.size() < 8 || f.points.empty()) continue;
+        // Ground velocity: least squares over the first (up to 20) measured frames.
+        const size_t n = std::min<size_t>(20, m.size());
+        double st = 0, stt = 0;
+        cv::Point2d sp(0, 0), stp(0, 0);
+        for (size_t k = 0; k < n; ++k) {
+            const double t = double(m[k].first - m[0].first);
+            st += t;
+            stt += t * t;
+            sp += m[k].second;
+            stp += m[k].second * t;
+        }
+        const double den = double(n) * stt - st * st;
+        if (den <= 0) continue;
+        const cv::Point2d v = (stp * double(n) - sp * st) * (1.0 / den);
+        const cv::Point2d g0 = (sp - v * st) * (1.0 / double(n));  // at m[0].first
+        // How well the path is known: residual of the fit, and how it grows
+        // going back. Extend only while the extrapolated centre is known to
+        // within a quarter of the box's shorter side (at least 1 px).
+        double r2 = 0.0;
+        for (size_t k = 0; k < n; ++k) {
+            const cv::Point2d e = m[k].second - (g0 + v * double(m[k].first - m[0].first));
+            r2 += e.dot(e);
+        }
+        r2 /= std::max<size_t>(1, n - 2);
+        const double tm = st / double(n), stt_c = stt - double(n) * tm * tm;
+        const TrackPoint first = f.points.front();
+        const double side = std::min(first.box.width, first.box.height);
+        if (side < 2.0 || stt_c <= 0) continue;  // no object is thinner than 2 px
+        const double tol = std::max(1.0, 0.25 * side);
+        std::vector<TrackPoint> front;
+        for (int64_t fr = first.frame - 1; fr >= first_frame_ && fr >= first.frame - p_.backfill; --fr) {
+            const double dt = double(fr - m[0].first) - tm;
+            if (std::sqrt(r2 / double(n) + r2 * dt * dt / stt_c) > tol) break;
+            const cv::Point2d c = from_ground(fr, g0 + v * double(fr - m[0].first));
+            const cv::Rect2d b(c.x - 0.5 * first.box.width, c.y - 0.5 * first.box.height, first.box.width, first.box.height);
+            if ((b & frame).area() < b.area() - 1e-9) break;  // leaving the view
+            bool taken = false;
+            for (const auto& [j, ob] : at[slot(fr)]) taken = taken || (j != i && overlap_of_smaller(b, ob) > 0.3);
+            if (taken) break;
+            TrackPoint pt;
+            pt.frame = fr;
+            pt.box = b;
+            pt.confidence = 0.3;
+            pt.measured = false;
+            front.push_back(pt);
+        }
+        if (front.empty()) continue;
+        std::reverse(front.begin(), front.end());
+        for (const TrackPoint& p : front) at[slot(p.frame)].emplace_back(i, p.box);
+        f.points.insert(f.points.begin(), front.begin(), front.end());
+    }
 }
 
 }  // namespace aerostab

@@ -88,6 +88,7 @@ std::vector<std::pair<std::string, std::string>> MovingObjectParams::describe() 
             {"obj_scan_lag", std::to_string(scan_lag)},
             {"obj_scan_edge", dtext(scan_edge)},
             {"obj_confirm_scan", std::to_string(tracker.confirm_hits_scan)},
+            {"obj_backfill", std::to_string(tracker.backfill)},
             {"obj_exclude", exclude_moving ? "1" : "0"},
             {"obj_confirm", std::to_string(tracker.confirm_hits)},
             {"obj_max_misses", std::to_string(tracker.max_misses)},
@@ -109,6 +110,7 @@ void validate(const MovingObjectParams& p) {
 MovingObjectDetector::MovingObjectDetector(const MovingObjectParams& p, cv::Size analysis_size)
     : p_(p), size_(analysis_size), tracker_(p.tracker) {
     validate(p);
+    tracker_.set_frame_size(analysis_size);
 }
 
 std::vector<uint8_t> MovingObjectDetector::exclusion(const Correspondences& m) const {

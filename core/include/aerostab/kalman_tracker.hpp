@@ -36,6 +36,8 @@
 //     where it was heading (see stitch_gap): the gap is filled with boxes
 //     interpolated over the ground, and the later track keeps the earlier id
 //     (its own id is then never used);
+//   * finish() then extends every reported track back in time for up to
+//     `backfill` frames (see there);
 //   * a track that does not get `min_travel` analysis pixels over the ground
 //     from where it started is stationary — a parked car, a flickering edge —
 //     and is never reported. Start and end are the mean ground positions of
@@ -84,6 +86,12 @@ struct TrackerParams {
     // frame of gap), with a similar box, continues it under its id.
     int stitch_gap = 30;
     double stitch_radius = 6.0;
+    // Offline backfill in finish(): a reported track is extended back in time
+    // over the ground, at the velocity of its first measured frames, for up
+    // to backfill frames (detection lags an object's appearance: the clip's
+    // first frames, or entering the view), while its box stays inside the
+    // frame and off every other reported track.
+    int backfill = 30;
 };
 
 struct TrackDetection {
@@ -136,6 +144,8 @@ public:
     // Ends every live track; returns all reportable tracks in id order.
     std::vector<FinishedTrack> finish();
     const TrackerParams& params() const { return p_; }
+    // The frame (analysis px) the boxes live in; backfill needs it (no backfill without).
+    void set_frame_size(cv::Size s) { frame_size_ = s; }
 
 private:
     using Vec6 = Eigen::Matrix<double, 6, 1>;
@@ -173,6 +183,8 @@ private:
     std::vector<cv::Matx33d> ground_from_frame_;  // per frame since first_frame_
     int next_key_ = 1, next_id_ = 1;
     cv::Matx33d ground_from_cur_ = cv::Matx33d::eye();
+    cv::Size frame_size_;
+    void backfill(std::vector<FinishedTrack>& out, const std::vector<std::vector<std::pair<int64_t, cv::Point2d>>>& measured) const;
 };
 
 // Intersection over union of two boxes (0 when either is empty).
