@@ -20,7 +20,7 @@ struct RenderParams {
     // Automatic zoom: the 99th percentile of the zoom a gentle reference
     // smoothing (Gaussian, this radius) would need; the real path is then as
     // smooth as `smoothing` allows inside that crop. 0 = use max_zoom itself.
-    int zoom_reference = 7;
+    int zoom_reference = 6;
 };
 
 struct RenderPlan {
