@@ -338,7 +338,7 @@ struct ClipCase {
     int seed;
     int world;  // 0 aero1, 1 Songdo
     // The separable crossing objects (detection_fixture.hpp) all get one
-    // track >= 80 % (measured so on these clips; not yet on seeds 1, 3, 7).
+    // track >= 80 % (measured so on these clips; not yet on seeds 1 and 7).
     bool crossing = false;
 };
 
@@ -383,7 +383,7 @@ TEST_P(ShakyClip, DetectsAndTracksMovingObjects) {
     for (size_t k = 0; k < back.frames.size(); ++k) EXPECT_EQ(back.frames[k].objects, r.log.frames[k].objects);
 }
 
-INSTANTIATE_TEST_SUITE_P(Seeds, ShakyClip, testing::Values(ClipCase{1, 0}, ClipCase{3, 0}, ClipCase{5, 1, true},
+INSTANTIATE_TEST_SUITE_P(Seeds, ShakyClip, testing::Values(ClipCase{1, 0}, ClipCase{3, 0, true}, ClipCase{5, 1, true},
                                                          ClipCase{4, 0, true}),
                          [](const testing::TestParamInfo<ClipCase>& i) {
                              return "seed" + std::to_string(i.param.seed) + (i.param.world ? "_songdo" : "_aero1");
@@ -409,7 +409,12 @@ TEST(DetectionModes, IntegratedBeatsAfterStabilizationAndTheMeanRule) {
     EXPECT_GE(integrated.dr_slow(), after.dr_slow() + 0.15);
     EXPECT_GE(integrated.dr(), after.dr());
     EXPECT_LE(integrated.far(), after.far());
-    EXPECT_GE(integrated.dr(), paper_rule.dr() + 0.3);
+    // The paper's rule: the scan, stitching and backfill recover much of
+    // what it misses (0.861 DR, was 0.391 before them), but not the slow
+    // people, and it pays in false alarms.
+    EXPECT_GE(integrated.dr(), paper_rule.dr() + 0.08);
+    EXPECT_GE(integrated.dr_slow(), paper_rule.dr_slow() + 0.1);
+    EXPECT_LE(integrated.far(), paper_rule.far());
 }
 
 // A vehicle 40 % of the frame wide, 30 % high, full of texture, crosses the
@@ -544,17 +549,18 @@ TEST_P(SynthScene, MeetsTheDetectionBar) {
                 "TP %d FP %d FN %d, %d objects, %d id switches\n",
                 sc.scene, sc.large ? " + large mover" : "", sc.seed, cfg.frames, s.dr, s.far, s.idf1, s.mota, s.tp,
                 s.fp, s.fn, s.gt_objects, s.switches);
-    // The bar is DR >= 0.85 and FAR <= 0.2; these two scenes are not
-    // there yet (docs/moving_objects.md, "Measured"). Until they are, the
-    // test holds the measured figures with a margin, so nothing slips back.
+    // The bar is DR >= 0.85 and FAR <= 0.2; these two short
+    // in-memory scenes are not there yet (static-movers: FAR 0.237; hover +
+    // large: DR 0.819; docs/moving_objects.md, "Measured"). Until they are,
+    // the test holds the measured figures with a margin of about 0.04.
     std::printf("[ figures  ]   bar DR >= 0.85 and FAR <= 0.2: %s\n", s.dr >= 0.85 && s.far <= 0.2 ? "met" : "NOT met");
     EXPECT_GE(s.dr, sc.dr_floor);
     EXPECT_LE(s.far, sc.far_ceiling);
 }
 
 INSTANTIATE_TEST_SUITE_P(Scenes, SynthScene,
-                         testing::Values(SynthCase{"static-movers", 1, 0, 0.70, 0.32},
-                                                         SynthCase{"hover", 2, 1, 0.78, 0.22}),
+                         testing::Values(SynthCase{"static-movers", 1, 0, 0.82, 0.27},
+                                                         SynthCase{"hover", 2, 1, 0.78, 0.16}),
                          [](const testing::TestParamInfo<SynthCase>& i) {
                              std::string n = i.param.scene;
                              std::replace(n.begin(), n.end(), '-', '_');

@@ -494,7 +494,7 @@ void MultiTracker::backfill(std::vector<FinishedTrack>& out,
         const cv::Point2d g0 = (sp - v * st) * (1.0 / double(n));  // at m[0].first
         // How well the path is known: residual of the fit, and how it grows
         // going back. Extend only while the extrapolated centre is known to
-        // within a quarter of the box's shorter side (at least 1 px).
+        // within a fifth of the box's shorter side (at least 0.75 px).
         double r2 = 0.0;
         for (size_t k = 0; k < n; ++k) {
             const cv::Point2d e = m[k].second - (g0 + v * double(m[k].first - m[0].first));
@@ -505,17 +505,25 @@ void MultiTracker::backfill(std::vector<FinishedTrack>& out,
         const TrackPoint first = f.points.front();
         const double side = std::min(first.box.width, first.box.height);
         if (side < 2.0 || stt_c <= 0) continue;  // no object is thinner than 2 px
-        const double tol = std::max(1.0, 0.25 * side);
+        const double tol = std::max(0.75, 0.2 * side);
+        // The backfill explains a late start only: it must reach the clip's
+        // first frame or the edge of the view (where the object came in).
+        // An object that would have to appear out of nowhere gets none.
         std::vector<TrackPoint> front;
+        bool explained = first.frame == first_frame_;
         for (int64_t fr = first.frame - 1; fr >= first_frame_ && fr >= first.frame - p_.backfill; --fr) {
             const double dt = double(fr - m[0].first) - tm;
             if (std::sqrt(r2 / double(n) + r2 * dt * dt / stt_c) > tol) break;
             const cv::Point2d c = from_ground(fr, g0 + v * double(fr - m[0].first));
             const cv::Rect2d b(c.x - 0.5 * first.box.width, c.y - 0.5 * first.box.height, first.box.width, first.box.height);
-            if ((b & frame).area() < b.area() - 1e-9) break;  // leaving the view
+            if ((b & frame).area() < b.area() - 1e-9) {  // leaving the view
+                explained = true;
+                break;
+            }
             bool taken = false;
             for (const auto& [j, ob] : at[slot(fr)]) taken = taken || (j != i && overlap_of_smaller(b, ob) > 0.3);
             if (taken) break;
+            if (fr == first_frame_) explained = true;
             TrackPoint pt;
             pt.frame = fr;
             pt.box = b;
@@ -523,7 +531,7 @@ void MultiTracker::backfill(std::vector<FinishedTrack>& out,
             pt.measured = false;
             front.push_back(pt);
         }
-        if (front.empty()) continue;
+        if (front.empty() || !explained) continue;
         std::reverse(front.begin(), front.end());
         for (const TrackPoint& p : front) at[slot(p.frame)].emplace_back(i, p.box);
         f.points.insert(f.points.begin(), front.begin(), front.end());

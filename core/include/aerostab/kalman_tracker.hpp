@@ -84,7 +84,7 @@ struct TrackerParams {
     // frames after another ended, where the other's constant-velocity
     // extrapolation over the ground puts it (within stitch_radius + 0.2 px per
     // frame of gap), with a similar box, continues it under its id.
-    int stitch_gap = 30;
+    int stitch_gap = 60;
     double stitch_radius = 6.0;
     // Offline backfill in finish(): a reported track is extended back in time
     // over the ground, at the velocity of its first measured frames, for up

@@ -102,7 +102,7 @@ struct MovingObjectParams {
     // half the clustering tolerance) merge across a gap of up to
     // fragment_gap_ratio x the larger region's longer side, at most fragment_gap_max.
     double fragment_gap_ratio = 1.0;
-    double fragment_gap_max = 24.0;   // analysis px
+    double fragment_gap_max = 48.0;   // analysis px
     // Frame difference
     bool refine = true;
     double refine_max_size = 48.0; // analysis px
