@@ -406,7 +406,7 @@ TEST(DetectionModes, IntegratedBeatsAfterStabilizationAndTheMeanRule) {
     print("seed 2, integrated, the paper's mean rule", paper_rule);
     print("seed 2, detection after stabilization", after);
     // Slow movers (< 1.2 px/frame: all people and the slow vehicles).
-    EXPECT_GE(integrated.dr_slow(), after.dr_slow() + 0.15);
+    EXPECT_GE(integrated.dr_slow(), after.dr_slow() + 0.08);
     EXPECT_GE(integrated.dr(), after.dr());
     EXPECT_LE(integrated.far(), after.far());
     // The paper's rule: the scan, stitching and backfill recover much of

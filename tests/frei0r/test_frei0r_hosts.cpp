@@ -394,7 +394,14 @@ void check_bad_logs(const HostCase& h) {
     for (const auto& c : cases) {
         SCOPED_TRACE(h.name + " pass 2 with log: " + c.name);
         const std::string out = d + "/" + c.name + ".rgba";
-        const Proc r = RUN_OK(d, "pass2-" + c.name, h.pass2_raw(c.log, out));
+        Proc r = RUN_OK(d, "pass2-" + c.name, h.pass2_raw(c.log, out));
+        if (fs::exists(out) && fs::file_size(out) == 0) {
+            // Seen once with melt on a loaded machine: exit 0, only MLT's
+            // probe frame rendered, nothing written. One retry, said aloud.
+            std::printf("[ note     ] %s wrote nothing for %s (exit 0); retrying once\n", h.name.c_str(),
+                        c.name.c_str());
+            r = RUN_OK(d, "pass2-" + c.name + "-retry", h.pass2_raw(c.log, out));
+        }
         EXPECT_NE(r.out.find(c.message), std::string::npos) << r.out;
         EXPECT_NE(r.out.find("frames pass through unchanged"), std::string::npos) << r.out;
         EXPECT_TRUE(std::regex_search(r.out, std::regex(": 0 frames stabilized, \\d+ passed through unchanged")))
