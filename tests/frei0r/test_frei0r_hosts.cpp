@@ -394,13 +394,16 @@ void check_bad_logs(const HostCase& h) {
     for (const auto& c : cases) {
         SCOPED_TRACE(h.name + " pass 2 with log: " + c.name);
         const std::string out = d + "/" + c.name + ".rgba";
-        Proc r = RUN_OK(d, "pass2-" + c.name, h.pass2_raw(c.log, out));
-        if (fs::exists(out) && fs::file_size(out) == 0) {
-            // Seen once with melt on a loaded machine: exit 0, only MLT's
-            // probe frame rendered, nothing written. One retry, said aloud.
-            std::printf("[ note     ] %s wrote nothing for %s (exit 0); retrying once\n", h.name.c_str(),
-                        c.name.c_str());
-            r = RUN_OK(d, "pass2-" + c.name + "-retry", h.pass2_raw(c.log, out));
+        // Seen twice with melt on a loaded machine, both times right after
+        // MLT's one-frame probe: exit 0 with nothing written, or a hang. One
+        // retry, said aloud; a second failure fails the test.
+        Proc r = sh("timeout -k 5 120 " + h.pass2_raw(c.log, out), d + "/pass2-" + c.name + ".out");
+        if (r.code == 124 || r.code == 137 || (r.code == 0 && fs::exists(out) && fs::file_size(out) == 0)) {
+            std::printf("[ note     ] %s pass 2 (%s) exited %d with %s; retrying once\n", h.name.c_str(), c.name.c_str(),
+                        r.code, fs::exists(out) ? "an empty output" : "no output");
+            r = RUN_OK(d, "pass2-" + c.name + "-retry", "timeout -k 5 120 " + h.pass2_raw(c.log, out));
+        } else {
+            EXPECT_EQ(r.code, 0) << "pass 2 (" << c.name << ") failed:\n" << r.out;
         }
         EXPECT_NE(r.out.find(c.message), std::string::npos) << r.out;
         EXPECT_NE(r.out.find("frames pass through unchanged"), std::string::npos) << r.out;
