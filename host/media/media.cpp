@@ -735,4 +735,14 @@ void set_log_level(LogLevel level) {
     }
 }
 
+void keep_picture_properties(const VideoInfo& in, WriterOptions& out) {
+    out.has_display_matrix = in.has_display_matrix;
+    std::memcpy(out.display_matrix, in.display_matrix, sizeof out.display_matrix);
+    out.sample_aspect_ratio = in.sample_aspect_ratio;
+    out.color_space = in.color_space;
+    out.color_range = in.color_range;
+    out.color_primaries = in.color_primaries;
+    out.color_trc = in.color_trc;
+}
+
 }  // namespace media

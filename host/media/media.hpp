@@ -133,6 +133,10 @@ struct WriterOptions {
     int color_trc = 2;
 };
 
+// Copies what the output must keep of the input's picture: display rotation,
+// sample aspect ratio and colour description.
+void keep_picture_properties(const VideoInfo& in, WriterOptions& out);
+
 // Encodes H.264 (libx264, yuv420p) into any container libavformat guesses
 // from the file name (mp4, mkv, mov...). Write to `path` directly; callers
 // that need atomicity write to a temporary name and rename.

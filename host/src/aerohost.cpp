@@ -679,13 +679,7 @@ Decoded run_pass2(const Options& o, const Instance& inst, media::VideoReader& re
     wo.crf = o.crf;
     wo.preset = o.preset;
     if (vi.has_audio) wo.copy_audio_from = o.input;
-    wo.has_display_matrix = vi.has_display_matrix;
-    std::memcpy(wo.display_matrix, vi.display_matrix, sizeof wo.display_matrix);
-    wo.sample_aspect_ratio = vi.sample_aspect_ratio;
-    wo.color_space = vi.color_space;
-    wo.color_range = vi.color_range;
-    wo.color_primaries = vi.color_primaries;
-    wo.color_trc = vi.color_trc;
+    media::keep_picture_properties(vi, wo);
 
     const auto differs = [&](int64_t got) {
         runtime_error("pass 2 decoded " + std::string(got > expected ? "more than " : "") +

@@ -404,13 +404,7 @@ int do_freeze(const Args& a) {
         wo.crf = 16;
         wo.preset = "veryfast";
         if (vi.has_audio) wo.copy_audio_from = a.in;
-        wo.has_display_matrix = vi.has_display_matrix;
-        std::memcpy(wo.display_matrix, vi.display_matrix, sizeof wo.display_matrix);
-        wo.sample_aspect_ratio = vi.sample_aspect_ratio;
-        wo.color_space = vi.color_space;
-        wo.color_range = vi.color_range;
-        wo.color_primaries = vi.color_primaries;
-        wo.color_trc = vi.color_trc;
+        media::keep_picture_properties(vi, wo);
         g_started_out = a.out;
         media::VideoWriter w(a.out, wo);
         media::Frame f;
