@@ -18,19 +18,24 @@ build: deps
 demo: build
 	scripts/demo.sh $(BUILD)
 
+CTEST_ARGS ?=
 test: build
-	cd $(BUILD) && ctest --output-on-failure -j $(JOBS)
+	cd $(BUILD) && ctest --output-on-failure -j $(JOBS) $(CTEST_ARGS)
 
 # The whole suite under AddressSanitizer + UndefinedBehaviorSanitizer. Every
 # report of every process goes to build-asan/sanitizer-reports/ (log_path), so
 # one in a child whose failure a test expects (aerohost exits 1, as ASan does)
-# still fails the run.
+# still fails the run. Five of the six whole-clip detection tests and the two
+# synth scenes run the code of seed 1 on other data, for figures; under ASan
+# they would take 8 of the run's minutes, so the sanitized run leaves them out.
 SAN_REPORTS = $(CURDIR)/build-asan/sanitizer-reports
+SAN_SKIP = ^(Seeds/ShakyClip[.]DetectsAndTracksMovingObjects/seed[345678]|Scenes/SynthScene)
 sanitize:
 	rm -rf $(SAN_REPORTS) && mkdir -p $(SAN_REPORTS)
 	@status=0; \
 	ASAN_OPTIONS=log_path=$(SAN_REPORTS)/asan UBSAN_OPTIONS=log_path=$(SAN_REPORTS)/ubsan:print_stacktrace=1 \
-	  $(MAKE) test BUILD=build-asan CMAKE_FLAGS="-DAEROSTAB_SANITIZE=ON -DCMAKE_BUILD_TYPE=RelWithDebInfo" || status=$$?; \
+	  $(MAKE) test BUILD=build-asan CMAKE_FLAGS="-DAEROSTAB_SANITIZE=ON -DCMAKE_BUILD_TYPE=RelWithDebInfo" \
+	    CTEST_ARGS='-E "$(SAN_SKIP)"' || status=$$?; \
 	if [ -n "$$(ls -A $(SAN_REPORTS))" ]; then \
 	  echo "sanitize: sanitizer reports in $(SAN_REPORTS):"; head -n 60 $(SAN_REPORTS)/*; status=1; fi; \
 	exit $$status

@@ -118,6 +118,19 @@ void MultiTracker::correct(Track& t, const TrackDetection& d) {
 
 void MultiTracker::update(const std::vector<TrackDetection>& dets) {
     const int nt = static_cast<int>(live_.size()), nd = static_cast<int>(dets.size());
+    // Velocities within max(0.3 px/frame, 30 %): one object, or objects moving together.
+    const auto moving_alike = [](const Track& a, const Track& b) {
+        const double speed = std::max(a.x.segment<2>(2).norm(), b.x.segment<2>(2).norm());
+        return (a.x.segment<2>(2) - b.x.segment<2>(2)).norm() <= std::max(0.3, 0.3 * speed);
+    };
+    // Clearly different velocities (apart by >= max(0.5 px/frame, half the
+    // faster one)): two objects crossing, not fragments of one with noisy velocities.
+    const auto moving_apart = [](const Track& a, const Track& b) {
+        const double speed = std::max(a.x.segment<2>(2).norm(), b.x.segment<2>(2).norm());
+        return (a.x.segment<2>(2) - b.x.segment<2>(2)).norm() >= std::max(0.5, 0.5 * speed);
+    };
+    // Inside a merged detection (a crossing) this frame or the one before.
+    const auto recently_occluded = [this](const Track& t) { return t.last_occluded >= 0 && frame_ - t.last_occluded <= 1; };
     // Gated cost: normalised Mahalanobis distance of the centre plus (1 - IoU).
     std::vector<double> cost(static_cast<size_t>(nt) * nd, kForbidden);
     for (int i = 0; i < nt; ++i) {
@@ -170,18 +183,47 @@ void MultiTracker::update(const std::vector<TrackDetection>& dets) {
     for (int j = 0; j < nd; ++j)
         for (size_t a = 0; a < covering[j].size() && !covers[j]; ++a)
             for (size_t b = a + 1; b < covering[j].size(); ++b) {
-                const Track &ta = live_[covering[j][a]], &tb = live_[covering[j][b]];
-                const double speed = std::max(ta.x.segment<2>(2).norm(), tb.x.segment<2>(2).norm());
-                if ((ta.x.segment<2>(2) - tb.x.segment<2>(2)).norm() > std::max(0.3, 0.3 * speed)) covers[j] = 2;
+                if (!moving_alike(live_[covering[j][a]], live_[covering[j][b]])) covers[j] = 2;
             }
+    // Unless one of them dominates it: a vehicle with a person beside it is
+    // still the vehicle's detection (box at least 3x each other's, the
+    // detection at most 2x its own, each other track settled, >= velocity_gate_hits
+    // hits, and moving clearly otherwise). That one is corrected, the others coast.
+    std::vector<int> dominant(nd, -1);
+    for (int j = 0; j < nd; ++j) {
+        if (covers[j] < 2) continue;
+        for (int i : covering[j]) {
+            const double a = box_of(live_[i]).area();
+            bool dom = dets[j].box.area() <= 2.0 * a;
+            for (int o : covering[j])
+                dom = dom && (o == i || (box_of(live_[o]).area() * 3.0 <= a && moving_apart(live_[i], live_[o]) &&
+                                         live_[o].hits >= p_.velocity_gate_hits));
+            if (dom) dominant[j] = i;
+        }
+    }
     std::vector<char> taken(nd, 0);
     for (int i = 0; i < nt; ++i) {
         Track& t = live_[i];
         bool occluded = false;
         for (int j : covered_by[i]) occluded = occluded || covers[j] >= 2;
+        const bool dominates = match[i] >= 0 && dominant[match[i]] == i;
+        if (dominates) {
+            occluded = false;
+            t.last_occluded = frame_;
+        }
+        // Hysteresis: a track that was inside a merged detection lately keeps
+        // coasting while its detection still touches the other one of the
+        // pair (the blob splits gradually; its parts would bend the velocities).
+        if (!occluded && !dominates && match[i] >= 0 && recently_occluded(t))
+            for (int b = 0; b < nt && !occluded; ++b) {
+                const Track& o = live_[b];
+                if (b == i || !o.confirmed || !recently_occluded(o) || !moving_apart(t, o)) continue;
+                occluded = overlap_of_smaller(box_of(o), dets[match[i]].box) > 0.1;
+            }
         if (occluded && t.occluded < 2 * p_.max_misses) {
             if (match[i] >= 0) taken[match[i]] = 1;
             ++t.occluded;
+            t.last_occluded = frame_;
             ++t.since_keypoints;
             continue;
         }
@@ -249,7 +291,11 @@ void MultiTracker::update(const std::vector<TrackDetection>& dets) {
             const double ov = overlap_of_smaller(ba, bb);
             const Eigen::Vector2d dv = a.x.segment<2>(2) - b.x.segment<2>(2);
             const double speed = std::max(a.x.segment<2>(2).norm(), b.x.segment<2>(2).norm());
-            const bool alike = dv.norm() <= std::max(0.3, 0.3 * speed);
+            const bool alike = moving_alike(a, b);
+            // Two tracks that coasted through one merged detection lately are
+            // objects passing each other: their boxes overlap for a while by
+            // design, also just after the detection splits again.
+            if (recently_occluded(a) && recently_occluded(b) && moving_apart(a, b)) continue;
             const double side = std::max({ba.width, ba.height, bb.width, bb.height});
             const double fgap = std::max(p_.duplicate_gap, 0.5 * p_.fragment_gap_ratio * side);
             // Fragments: moving closely alike (within max(0.2, 15 %)), both seen this frame.

@@ -229,7 +229,8 @@ std::vector<uint8_t> MovingObjectDetector::candidates(const Correspondences& m, 
     return score(m, cur, pixel(motion), inliers).flag;
 }
 
-bool MovingObjectDetector::diff_box(const cv::Rect2d& seed, double speed, cv::Rect2d& out, double& strength) const {
+bool MovingObjectDetector::diff_box(const cv::Rect2d& seed, double speed, const std::vector<cv::Rect2d>& others,
+                                    cv::Rect2d& out, double& strength) const {
     const int avail = static_cast<int>(history_.size()) - 1;
     if (avail < 1) return false;
     const double side = std::max(seed.width, seed.height);
@@ -276,6 +277,19 @@ bool MovingObjectDetector::diff_box(const cv::Rect2d& seed, double speed, cv::Re
     const double T = std::max(p_.diff_min_level, robust_level(stat, p_.diff_k));
     cv::Mat mask = d > T;
     cv::morphologyEx(mask, mask, cv::MORPH_CLOSE, cv::getStructuringElement(cv::MORPH_RECT, {3, 3}));
+    if (!others.empty()) {
+        const cv::Rect2d own = grow(seed, 1.0);
+        for (int y = 0; y < mask.rows; ++y)
+            for (int x = 0; x < mask.cols; ++x) {
+                const cv::Point2d q(x + clipped.x + 0.5, y + clipped.y + 0.5);
+                if (!mask.at<uint8_t>(y, x) || inside(own, q)) continue;
+                for (const cv::Rect2d& o : others)
+                    if (inside(o, q)) {
+                        mask.at<uint8_t>(y, x) = 0;
+                        break;
+                    }
+            }
+    }
     cv::Mat labels, stats, centroids;
     const int nl = cv::connectedComponentsWithStats(mask, labels, stats, centroids, 8, CV_32S);
     // The component overlapping the seed most, and any other that lies
@@ -483,7 +497,7 @@ FrameDetections MovingObjectDetector::process(int64_t index, const Correspondenc
             if (std::max(d.box.width, d.box.height) > p_.refine_max_size) continue;
             cv::Rect2d b;
             double strength = 0.0;
-            if (diff_box(d.box, std::hypot(d.velocity.x, d.velocity.y), b, strength)) {
+            if (diff_box(d.box, std::hypot(d.velocity.x, d.velocity.y), {}, b, strength)) {
                 d.box = b;
                 d.refined = true;
             }
@@ -530,9 +544,18 @@ FrameDetections MovingObjectDetector::process(int64_t index, const Correspondenc
     }
 
     // Tracking, with a frame-difference search around tracks nothing fed.
+    // The search keeps the other confirmed tracks (those not overlapping this
+    // one by 30 %) out of the box: a person beside a vehicle is not the vehicle.
     tracker_.predict(index, A, true);
+    const std::vector<TrackView> predicted = tracker_.tracks();
+    auto others_of = [&](const TrackView& self) {
+        std::vector<cv::Rect2d> o;
+        for (const TrackView& t : predicted)
+            if (t.confirmed && t.key != self.key && overlap_of_smaller(t.box, self.box) <= 0.3) o.push_back(t.box);
+        return o;
+    };
     if (p_.track_search)
-        for (const TrackView& t : tracker_.tracks()) {
+        for (const TrackView& t : predicted) {
             if (!t.confirmed || t.since_keypoints > p_.search_frames) continue;
             if (std::max(t.box.width, t.box.height) > p_.refine_max_size) continue;
             bool fed = false;
@@ -540,7 +563,7 @@ FrameDetections MovingObjectDetector::process(int64_t index, const Correspondenc
             if (fed) continue;
             cv::Rect2d b;
             double strength = 0.0;
-            if (diff_box(t.box, std::hypot(t.velocity.x, t.velocity.y), b, strength) && strength > 1.2 &&
+            if (diff_box(t.box, std::hypot(t.velocity.x, t.velocity.y), others_of(t), b, strength) && strength > 1.2 &&
                 b.area() <= 4.0 * t.box.area() + 16.0 && 4.0 * b.area() + 16.0 >= t.box.area()) {
                 ObjectDetection d;
                 d.box = b;

@@ -28,9 +28,20 @@
 //     more than `max_misses` consecutive misses it *ends* (its last misses are
 //     not reported: a track ends at its last measured frame);
 //   * a detection that covers the predictions of two or more confirmed
-//     tracks (objects passing each other, seen as one region) corrects none
-//     of them: they coast on their velocities, and those frames are not
-//     misses (for up to 2 * max_misses frames);
+//     tracks moving differently (objects passing each other, seen as one
+//     region) corrects none of them: they coast on their velocities, and those
+//     frames are not misses (for up to 2 * max_misses frames). Exceptions and
+//     follow-ups of such a crossing:
+//       - one track dominates the detection (its box >= 3x each other's, the
+//         detection <= 2x its box, each other track settled and moving
+//         clearly otherwise, see below: a vehicle with a person beside it):
+//         that one is corrected, the others coast;
+//       - in the frame after, a track whose detection still touches (> 10 %)
+//         another track of the crossing moving clearly otherwise (velocities
+//         apart by >= max(0.5 px/frame, half the faster)) keeps coasting: the
+//         blob splits gradually, and its parts would bend the velocities;
+//       - two such tracks of a crossing (inside a merged detection this frame
+//         or the one before) are never each other's duplicate;
 //   * ids are handed out at confirmation, 1, 2, 3, ... and never reused;
 //   * finish() stitches a track that ended to one that started soon after
 //     where it was heading (see stitch_gap): the gap is filled with boxes
@@ -158,6 +169,7 @@ private:
         bool confirmed = false, measured = false;
         int since_keypoints = 0;
         int occluded = 0;  // consecutive frames inside a merged detection
+        int64_t last_occluded = -1;  // the last frame it was (-1: never)
         bool scan_born = false;  // started by a detection without keypoints, none joined yet
         int absorbed_by = 0;     // key of the track that absorbed this one as its fragment
         std::vector<TrackPoint> points;

@@ -193,8 +193,12 @@ private:
     };
     Scored score(const Correspondences& m, const Features& cur, const cv::Matx23d& A,
                  const std::vector<uint8_t>& inliers) const;
-    // Frame-difference box near `seed` (analysis px); false when nothing convincing.
-    bool diff_box(const cv::Rect2d& seed, double speed, cv::Rect2d& out, double& strength) const;
+    // Frame-difference box near `seed` (analysis px); false when nothing
+    // convincing. Pixels inside `others` (other tracked objects) and outside
+    // the seed are not part of it: a neighbour touching the object is not
+    // swallowed into its box.
+    bool diff_box(const cv::Rect2d& seed, double speed, const std::vector<cv::Rect2d>& others, cv::Rect2d& out,
+                  double& strength) const;
     // Full-frame scan (MovingObjectParams::scan): blobs away from `taken` boxes.
     void scan_frame(const std::vector<cv::Rect2d>& taken, std::vector<ObjectDetection>& out) const;
     // Reference frame l back, warped into the current frame (and its validity mask).

@@ -1,0 +1,61 @@
+#!/usr/bin/env bash
+# Moving-object detection on the `aeroeval synth --scene` clips (the set
+# docs/moving_objects.md reports): hover, hover + 1 large vehicle, pan,
+# handheld and static-movers, seeds 1-3, 640x480, 200 frames. Prints DR, FAR
+# and IDF1 per clip (aeroeval metrics, IoU >= 0.2) and the number of clips
+# meeting the bar (DR >= 0.85, FAR <= 0.2). A benchmark: asserts nothing.
+#   scripts/detection_eval.sh [BUILD_DIR] [CLIP_CACHE_DIR] [-p key=value ...]
+# Clips are made once into CLIP_CACHE_DIR (default: a temporary directory);
+# the -p options go to aerohost (compare a parameter against the defaults).
+set -euo pipefail
+BUILD=${1:-build}
+CACHE=${2:-}
+shift $(( $# > 2 ? 2 : $# ))
+cd "$(dirname "$0")/.."
+T=$(mktemp -d)
+trap 'rm -rf "$T"' EXIT
+[ -n "$CACHE" ] || CACHE="$T/clips"
+mkdir -p "$CACHE"
+EVAL="$BUILD/eval/aeroeval"
+HOST="$BUILD/host/aerohost -f $BUILD/aerostab.so -q"
+
+clips=()
+for scene in handheld hover hoverL pan static-movers; do
+  for seed in 1 2 3; do clips+=("${scene}_s$seed"); done
+done
+
+make_clip() {  # name
+  local name=$1 scene=${1%_s*} seed=${1##*_s} extra=()
+  [ "$scene" = hoverL ] && { scene=hover; extra=(--large 1); }
+  [ -s "$CACHE/$name.mp4" ] && [ -s "$CACHE/$name.gt.txt" ] && return 0
+  "$EVAL" synth --image samples/aero1.jpg -o "$CACHE/$name.mp4" --scene "$scene" "${extra[@]}" \
+    --size 640x480 --frames 200 --seed "$seed" --gt-out "$CACHE/$name.gt.txt" >/dev/null 2>&1
+}
+
+run_clip() {  # name -> "DR FAR IDF1"
+  local name=$1
+  shift
+  $HOST "$CACHE/$name.mp4" --pass 1 --log "$T/$name.log" --tracks "$T/$name.t.txt" "$@" >/dev/null 2>&1 ||
+    { echo "aerohost failed on $name" >&2; return 1; }
+  "$EVAL" metrics "$CACHE/$name.mp4" --tracks "$T/$name.t.txt" --gt "$CACHE/$name.gt.txt" --no-shake \
+    --json "$T/$name.json" >/dev/null 2>&1
+  python3 -c 'import json,sys; d=json.load(open(sys.argv[1])); d=d.get("detection",d); print("%.3f %.3f %.3f"%(d["dr"],d["far"],d["idf1"]))' "$T/$name.json"
+}
+
+for c in "${clips[@]}"; do make_clip "$c"; done
+# Two clips at a time (pass 1 uses two threads, but waits on matching).
+for c in "${clips[@]}"; do
+  ( run_clip "$c" "$@" >"$T/$c.res" ) &
+  while [ "$(jobs -rp | wc -l)" -ge 2 ]; do wait -n; done
+done
+wait
+
+echo "| clip | DR | FAR | IDF1 |"
+echo "|---|---|---|---|"
+met=0
+for c in "${clips[@]}"; do
+  read -r dr far idf1 <"$T/$c.res"
+  echo "| $c | $dr | $far | $idf1 |"
+  awk -v d="$dr" -v f="$far" 'BEGIN{exit !(d>=0.85 && f<=0.2)}' && met=$((met + 1))
+done
+cat "$T"/*.res | awk -v met=$met -v n=${#clips[@]} '{d+=$1; f+=$2; i+=$3} END{printf "mean DR %.3f FAR %.3f IDF1 %.3f; bar (DR >= 0.85, FAR <= 0.2) met on %d of %d clips\n", d/NR, f/NR, i/NR, met, n}'
