@@ -25,11 +25,12 @@ test: build
 # The whole suite under AddressSanitizer + UndefinedBehaviorSanitizer. Every
 # report of every process goes to build-asan/sanitizer-reports/ (log_path), so
 # one in a child whose failure a test expects (aerohost exits 1, as ASan does)
-# still fails the run. Five of the six whole-clip detection tests and the two
-# synth scenes run the code of seed 1 on other data, for figures; under ASan
-# they would take 8 of the run's minutes, so the sanitized run leaves them out.
+# still fails the run. Five of the six whole-clip detection tests, the
+# stopping-vehicles clip and the two synth scenes run the code of seed 1 on
+# other data, for figures; under ASan they would take 9 of the run's minutes,
+# so the sanitized run leaves them out.
 SAN_REPORTS = $(CURDIR)/build-asan/sanitizer-reports
-SAN_SKIP = ^(Seeds/ShakyClip[.]DetectsAndTracksMovingObjects/seed[345678]|Scenes/SynthScene)
+SAN_SKIP = ^(Seeds/ShakyClip[.]DetectsAndTracksMovingObjects/seed[345678]|Scenes/SynthScene|StoppingVehicles[.])
 sanitize:
 	rm -rf $(SAN_REPORTS) && mkdir -p $(SAN_REPORTS)
 	@status=0; \

@@ -163,6 +163,7 @@ struct SceneSpec {
     int vehicles = 4, people = 4, parked = 3;
     CameraSpec camera;
     double noise = 1.5;
+    int stopping = 0;  // of the vehicles, this many stop at mid-clip (stop_at = frames / 2) and stay
     bool large_mover = false;
     double large_speed = 1.2;
     bool objects = true;  // false: the same clip without any object
@@ -224,7 +225,10 @@ inline Clip make_clip(const cv::Mat& world, const SceneSpec& s) {
         c.objects.push_back(o);
     };
     if (s.objects) {
-        for (int i = 0; i < s.vehicles; ++i) place(Kind::Vehicle, 0.5, 4.0);
+        for (int i = 0; i < s.vehicles; ++i) {
+            place(Kind::Vehicle, 0.5, 4.0);
+            if (i < s.stopping) c.objects.back().stop_at = n / 2;
+        }
         for (int i = 0; i < s.people; ++i) place(Kind::Person, 0.3, 1.2);
         for (int i = 0; i < s.parked; ++i) place(Kind::Parked, 0, 0);
     }

@@ -390,6 +390,41 @@ INSTANTIATE_TEST_SUITE_P(Seeds, ShakyClip,
                                          ClipCase{8, 1}),
                          clip_name);
 
+// Vehicles that stop at mid-clip and stay: followed while they move (one
+// track for >= 80 % of that), and reported for a while after they stopped,
+// at most until the frame difference no longer sees them (its references
+// show the vehicle elsewhere for up to 2 x detect_diff_lag frames).
+TEST(StoppingVehicles, AreFollowedUntilTheyStopAndNotLongAfter) {
+    SceneSpec s;
+    s.seed = 3;
+    s.stopping = 2;
+    const cv::Mat world = fixture::world_image(kSamples, s.world);
+    ASSERT_FALSE(world.empty());
+    const Clip c = fixture::make_clip(world, s);
+    const ClipRun r = analyse(c, true);
+    const Metrics m = fixture::evaluate(c, r.tracks);
+    print("seed 3, two vehicles stop at frame 60", m);
+    for (int i = 0; i < 2; ++i) {
+        const fixture::Object& o = c.objects[static_cast<size_t>(i)];
+        ASSERT_EQ(o.stop_at, 60);
+        // Reports on it after it stopped, per frame.
+        int after = 0, last = -1;
+        for (int k = o.stop_at; k < static_cast<int>(c.frames.size()); ++k)
+            for (const auto& b : r.tracks[static_cast<size_t>(k)])
+                if (fixture::iou(b.box, fixture::gt_box(c, o, k)) >= 0.2) {
+                    ++after;
+                    last = k;
+                }
+        std::printf("[ figures  ] stopping vehicle %d (%.2f px/frame): %d frames reported after it stopped, the last %d\n", i,
+                    cv::norm(o.velocity), after, last);
+        EXPECT_LT(last, o.stop_at + 2 * MovingObjectParams{}.diff_max_lag) << "vehicle " << i;
+    }
+    EXPECT_GE(m.dr(), 0.85);
+    EXPECT_LE(m.far(), 0.2);
+    EXPECT_EQ(m.covered, m.long_objects);  // the two stopping vehicles among them (60 moving frames each)
+    EXPECT_GE(m.long_objects, 7);
+}
+
 // The same kind of clip for seeds 1-16 (over aero1 or Songdo as listed),
 // figures only: a survey, not a test. `scripts/detection_seeds.sh` runs it
 // and sums it up; docs/moving_objects.md has the last figures.
