@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <stdexcept>
 #include <cstdio>
 #include <set>
 
@@ -343,6 +344,16 @@ std::string clip_name(const testing::TestParamInfo<ClipCase>& i) {
     return "seed" + std::to_string(i.param.seed) + (i.param.world ? "_songdo" : "_aero1");
 }
 
+// The clip of a case (the still is a bundled sample: missing is a broken checkout).
+Clip seeded_clip(const ClipCase& cc) {
+    SceneSpec s;
+    s.seed = cc.seed;
+    s.world = cc.world;
+    const cv::Mat world = fixture::world_image(kSamples, s.world);
+    if (world.empty()) throw std::runtime_error("cannot read the sample still in " + kSamples);
+    return fixture::make_clip(world, s);
+}
+
 class ShakyClip : public testing::TestWithParam<ClipCase> {};
 class ShakyClipSurvey : public testing::TestWithParam<ClipCase> {};
 
@@ -352,12 +363,8 @@ class ShakyClipSurvey : public testing::TestWithParam<ClipCase> {};
 // vehicles (15-25 px, 0.5-4 px/frame), 4 people (4-7 px, 0.3-1.2 px/frame),
 // 3 parked vehicles; sensor noise 1.5.
 TEST_P(ShakyClip, DetectsAndTracksMovingObjects) {
-    SceneSpec s;
-    s.seed = GetParam().seed;
-    s.world = GetParam().world;
-    const cv::Mat world = fixture::world_image(kSamples, s.world);
-    ASSERT_FALSE(world.empty());
-    const Clip c = fixture::make_clip(world, s);
+    const ClipCase s = GetParam();
+    const Clip c = seeded_clip(s);
     const ClipRun r = analyse(c, true);
     const Metrics m = fixture::evaluate(c, r.tracks);
     char what[64];
@@ -429,12 +436,8 @@ TEST(StoppingVehicles, AreFollowedUntilTheyStopAndNotLongAfter) {
 // figures only: a survey, not a test. `scripts/detection_seeds.sh` runs it
 // and sums it up; docs/moving_objects.md has the last figures.
 TEST_P(ShakyClipSurvey, Figures) {
-    SceneSpec s;
-    s.seed = GetParam().seed;
-    s.world = GetParam().world;
-    const cv::Mat world = fixture::world_image(kSamples, s.world);
-    ASSERT_FALSE(world.empty());
-    const Clip c = fixture::make_clip(world, s);
+    const ClipCase s = GetParam();
+    const Clip c = seeded_clip(s);
     const Metrics m = fixture::evaluate(c, analyse(c, true).tracks);
     char what[64];
     std::snprintf(what, sizeof what, "survey seed %d %s", s.seed, s.world ? "songdo" : "aero1");
