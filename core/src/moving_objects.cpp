@@ -60,6 +60,15 @@ bool inside(const cv::Rect2d& b, cv::Point2d p) {
     return p.x >= b.x && p.x <= b.x + b.width && p.y >= b.y && p.y <= b.y + b.height;
 }
 
+// The pixels of `window` (in its own coordinates) whose centres lie inside b
+// (as inside() decides: edges included).
+cv::Rect centres_inside(const cv::Rect2d& b, const cv::Rect& window) {
+    const int x0 = static_cast<int>(std::ceil(b.x - 0.5)), x1 = static_cast<int>(std::floor(b.x + b.width - 0.5));
+    const int y0 = static_cast<int>(std::ceil(b.y - 0.5)), y1 = static_cast<int>(std::floor(b.y + b.height - 0.5));
+    const cv::Rect r = cv::Rect(x0, y0, std::max(0, x1 - x0 + 1), std::max(0, y1 - y0 + 1)) & window;
+    return r.empty() ? cv::Rect() : r - window.tl();
+}
+
 }  // namespace
 
 std::vector<std::pair<std::string, std::string>> MovingObjectParams::describe() const {
@@ -277,18 +286,14 @@ bool MovingObjectDetector::diff_box(const cv::Rect2d& seed, double speed, const 
     const double T = std::max(p_.diff_min_level, robust_level(stat, p_.diff_k));
     cv::Mat mask = d > T;
     cv::morphologyEx(mask, mask, cv::MORPH_CLOSE, cv::getStructuringElement(cv::MORPH_RECT, {3, 3}));
-    if (!others.empty()) {
-        const cv::Rect2d own = grow(seed, 1.0);
-        for (int y = 0; y < mask.rows; ++y)
-            for (int x = 0; x < mask.cols; ++x) {
-                const cv::Point2d q(x + clipped.x + 0.5, y + clipped.y + 0.5);
-                if (!mask.at<uint8_t>(y, x) || inside(own, q)) continue;
-                for (const cv::Rect2d& o : others)
-                    if (inside(o, q)) {
-                        mask.at<uint8_t>(y, x) = 0;
-                        break;
-                    }
-            }
+    if (!others.empty()) {  // clear the others' pixels, then put the seed's own back
+        const cv::Rect own = centres_inside(grow(seed, 1.0), clipped);
+        const cv::Mat kept = mask(own).clone();
+        for (const cv::Rect2d& o : others) mask(centres_inside(o, clipped)).setTo(0);
+        if (!own.empty()) {
+            cv::Mat back = mask(own);
+            kept.copyTo(back);
+        }
     }
     cv::Mat labels, stats, centroids;
     const int nl = cv::connectedComponentsWithStats(mask, labels, stats, centroids, 8, CV_32S);

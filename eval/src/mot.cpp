@@ -1,6 +1,7 @@
 #include "aeroeval/mot.hpp"
 
-#include <cerrno>
+#include "aeroeval/number_cell.hpp"
+
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -11,18 +12,6 @@
 
 namespace aeroeval {
 namespace {
-
-bool parseField(const std::string& s, double& v) {
-    size_t a = 0, b = s.size();
-    while (a < b && (s[a] == ' ' || s[a] == '\t')) ++a;
-    while (b > a && (s[b - 1] == ' ' || s[b - 1] == '\t' || s[b - 1] == '\r')) --b;
-    if (a == b) return false;
-    const std::string t = s.substr(a, b - a);
-    errno = 0;
-    char* end = nullptr;
-    v = std::strtod(t.c_str(), &end);
-    return *end == '\0' && errno != ERANGE && std::isfinite(v);
-}
 
 // An integer field: int(v) of a value outside int's range is undefined.
 bool intField(double v, int& out) {
@@ -60,7 +49,7 @@ std::vector<MotRow> readMot(std::istream& in, MotKind kind, const std::string& n
             const size_t c = line.find(',', pos);
             const std::string field = line.substr(pos, c == std::string::npos ? std::string::npos : c - pos);
             double v = 0;
-            if (!parseField(field, v))
+            if (!parseNumberCell(field, v, false))
                 throw std::runtime_error(name + ": line " + std::to_string(lineno) + ": field " +
                                          std::to_string(f.size() + 1) + " is not a number ('" + field + "')");
             f.push_back(v);

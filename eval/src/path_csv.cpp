@@ -1,5 +1,7 @@
 #include "aeroeval/path_csv.hpp"
 
+#include "aeroeval/number_cell.hpp"
+
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -8,22 +10,6 @@
 #include <stdexcept>
 
 namespace aeroeval {
-namespace {
-
-// The whole cell is one finite number (blanks and a CR around it allowed):
-// "1x", "nan" and "" are malformed, not 1, NaN and a missing column.
-bool parseCell(const std::string& cell, double& v) {
-    size_t a = 0, b = cell.size();
-    while (a < b && (cell[a] == ' ' || cell[a] == '\t')) ++a;
-    while (b > a && (cell[b - 1] == ' ' || cell[b - 1] == '\t' || cell[b - 1] == '\r')) --b;
-    if (a == b) return false;
-    const std::string t = cell.substr(a, b - a);
-    char* end = nullptr;
-    v = std::strtod(t.c_str(), &end);  // overflow gives inf; underflow (denormals the writer prints) is fine
-    return *end == '\0' && std::isfinite(v);
-}
-
-}  // namespace
 
 std::string pathCsvHeader() {
     std::string h = "frame";
@@ -65,7 +51,7 @@ PathRecord readPathCsv(std::istream& in) {
         while (true) {  // every cell, also an empty last one ("1,2,")
             const size_t comma = line.find(',', pos);
             const std::string cell = line.substr(pos, comma == std::string::npos ? std::string::npos : comma - pos);
-            if (!parseCell(cell, v.emplace_back()))
+            if (!parseNumberCell(cell, v.emplace_back(), true))
                 throw std::runtime_error("path CSV: bad number on line " + std::to_string(lineno));
             if (comma == std::string::npos) break;
             pos = comma + 1;
