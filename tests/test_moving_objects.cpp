@@ -612,7 +612,7 @@ TEST_P(SynthScene, MeetsTheDetectionBar) {
                 sc.scene, sc.large ? " + large mover" : "", sc.seed, cfg.frames, s.dr, s.far, s.idf1, s.mota, s.tp,
                 s.fp, s.fn, s.gt_objects, s.switches);
     // The bar is DR >= 0.85 and FAR <= 0.2; these two short
-    // in-memory scenes are not there (static-movers: DR 0.832, FAR 0.293, the
+    // in-memory scenes are not there (static-movers: DR 0.831, FAR 0.288, the
     // large vehicle reported as 3-4 fragments; hover + large: DR 0.834, FAR
     // 0.141; docs/moving_objects.md, "Measured"). The test holds the measured
     // figures with a margin of about 0.04. The 640x480 scene set
