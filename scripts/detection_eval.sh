@@ -18,6 +18,10 @@ trap 'rm -rf "$T"' EXIT
 mkdir -p "$CACHE"
 EVAL="$BUILD/eval/aeroeval"
 HOST="$BUILD/host/aerohost -f $BUILD/aerostab.so -q"
+for f in "$EVAL" "$BUILD/host/aerohost" "$BUILD/aerostab.so"; do
+  [ -e "$f" ] || { echo "detection_eval: no $f (build first: make build)" >&2; exit 1; }
+done
+[ -r samples/aero1.jpg ] || { echo "detection_eval: samples/aero1.jpg is missing" >&2; exit 1; }
 
 clips=()
 for scene in handheld hover hoverL pan static-movers; do
@@ -29,14 +33,15 @@ make_clip() {  # name
   [ "$scene" = hoverL ] && { scene=hover; extra=(--large 1); }
   [ -s "$CACHE/$name.mp4" ] && [ -s "$CACHE/$name.gt.txt" ] && return 0
   "$EVAL" synth --image samples/aero1.jpg -o "$CACHE/$name.mp4" --scene "$scene" "${extra[@]}" \
-    --size 640x480 --frames 200 --seed "$seed" --gt-out "$CACHE/$name.gt.txt" >/dev/null 2>&1
+    --size 640x480 --frames 200 --seed "$seed" --gt-out "$CACHE/$name.gt.txt" >"$T/$name.synth.txt" 2>&1 ||
+    { echo "detection_eval: aeroeval synth failed on $name:" >&2; tail -3 "$T/$name.synth.txt" >&2; exit 1; }
 }
 
 run_clip() {  # name -> "DR FAR IDF1"
   local name=$1
   shift
-  $HOST "$CACHE/$name.mp4" --pass 1 --log "$T/$name.log" --tracks "$T/$name.t.txt" "$@" >/dev/null 2>&1 ||
-    { echo "aerohost failed on $name" >&2; return 1; }
+  $HOST "$CACHE/$name.mp4" --pass 1 --log "$T/$name.log" --tracks "$T/$name.t.txt" "$@" >"$T/$name.host.txt" 2>&1 ||
+    { echo "detection_eval: aerohost failed on $name: $(tail -1 "$T/$name.host.txt")" >&2; return 1; }
   "$EVAL" metrics "$CACHE/$name.mp4" --tracks "$T/$name.t.txt" --gt "$CACHE/$name.gt.txt" --no-shake \
     --json "$T/$name.json" >/dev/null 2>&1
   python3 -c 'import json,sys; d=json.load(open(sys.argv[1])); d=d.get("detection",d); print("%.3f %.3f %.3f"%(d["dr"],d["far"],d["idf1"]))' "$T/$name.json"
@@ -49,6 +54,9 @@ for c in "${clips[@]}"; do
   while [ "$(jobs -rp | wc -l)" -ge 2 ]; do wait -n; done
 done
 wait
+for c in "${clips[@]}"; do
+  [ -s "$T/$c.res" ] || { echo "detection_eval: no figures for $c (see the message above)" >&2; exit 1; }
+done
 
 echo "| clip | DR | FAR | IDF1 |"
 echo "|---|---|---|---|"

@@ -7,6 +7,7 @@
 set -euo pipefail
 BUILD=${1:-build}
 cd "$(dirname "$0")/.."
+[ -x "$BUILD/tests/detection_tests" ] || { echo "detection_seeds: no $BUILD/tests/detection_tests (build first: make build)" >&2; exit 1; }
 "$BUILD/tests/detection_tests" --gtest_also_run_disabled_tests --gtest_filter='DISABLED_Seeds/*' 2>&1 |
   grep -E '\[ figures  \] (survey|  object)' | sed 's/^\[ figures  \] //' | python3 -c '
 import re, sys
@@ -23,6 +24,8 @@ for line in sys.stdin:
     ok = float(dr) >= 0.85 and float(far) <= 0.2 and d == e
     met += ok
     print("seed %2s %-6s DR %s FAR %s  one track >= 80%%: %s/%s%s" % (seed, world, dr, far, d, e, "" if ok else "  <-"))
+if n == 0:
+    sys.exit("detection_seeds: the survey printed no figures")
 print("all: DR %.3f FAR %.3f, one track >= 80%%: %d/%d objects; %d of %d clips meet DR >= 0.85, FAR <= 0.2 and full coverage"
       % (tp / (tp + fn), fp / (tp + fp), cov, lon, met, n))
 '
