@@ -7,6 +7,7 @@
 #include <stdexcept>
 #include <string>
 
+#include "aerostab/analysis_log.hpp"
 #include "aeroeval/mot.hpp"
 #include "aeroeval/path_csv.hpp"
 
@@ -70,4 +71,18 @@ TEST(FuzzRegression, PathCsvCellsMustBeWholeFiniteNumbers) {
                                   "0,1,0,0,0,1,0,0,0,1,1,0,0,0,1,0,0,,1", "1e300,1,0,0,0,1,0,0,0,1,1,0,0,0,1,0,0,0,1",
                                   "0.5,1,0,0,0,1,0,0,0,1,1,0,0,0,1,0,0,0,1"})
         EXPECT_THROW(readPath(pathCsv(bad)), std::runtime_error) << bad;
+}
+
+// make fuzz (fuzz_analysis_log): "param k 30\r\r\r\n" kept "30\r\r" as the value,
+// which format_log wrote back and the next parse shortened by one CR.
+TEST(FuzzRegression, AnalysisLogCarriageReturnsAreBlanks) {
+    const std::string text =
+        "aerostab-log 1\nwidth 320\nheight 240\nfps 30000/1001\nframes 0\nparam deteps 30\r\r\r\n";
+    const aerostab::AnalysisLog log = aerostab::parse_log(text);
+    ASSERT_EQ(log.params.size(), 1u);
+    EXPECT_EQ(log.params[0].second, "30");
+    const std::string again = aerostab::format_log(log);
+    EXPECT_EQ(aerostab::format_log(aerostab::parse_log(again)), again);
+    EXPECT_THROW(aerostab::parse_log("aerostab-log 1\nwidth 320\nheight 240\nfps 30/1\nframes 0\nparam a 3\r0\n"),
+                 aerostab::LogError);  // a CR inside a value: four fields
 }

@@ -42,9 +42,12 @@ std::vector<std::string_view> split_ws(std::string_view line) {
     std::vector<std::string_view> out;
     size_t i = 0;
     while (i < line.size()) {
-        while (i < line.size() && (line[i] == ' ' || line[i] == '\t')) ++i;
+        // A CR separates too: "30\r\r" is 30 (only the last CR of a line is
+        // its CRLF ending), so what format_log writes reads back the same.
+        const auto blank = [](char c) { return c == ' ' || c == '\t' || c == '\r'; };
+        while (i < line.size() && blank(line[i])) ++i;
         size_t j = i;
-        while (j < line.size() && line[j] != ' ' && line[j] != '\t') ++j;
+        while (j < line.size() && !blank(line[j])) ++j;
         if (j > i) out.push_back(line.substr(i, j - i));
         i = j;
     }
