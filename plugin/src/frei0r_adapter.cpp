@@ -15,11 +15,16 @@
 //    GStreamer's registry scan at 640x480): f0r_construct and f0r_destruct of
 //    an instance that saw no frame touch no file.
 //  * MLT makes one instance per worker thread (real_time=-N) and splits the
-//    frames between them. All pass-1 instances with the same log path feed
-//    one shared analysis through a small reorder buffer keyed by time, so the
-//    log is the same as with real_time=-1 as long as no frame arrives more
-//    than the buffer's depth late (late frames are dropped, counted, and
-//    reported on stderr and in the log).
+//    frames between them; each worker takes the frames in time order, so
+//    each instance's times only grow. All pass-1 instances with the same log
+//    path feed one shared analysis through a reorder buffer keyed by time: a
+//    frame is analysed once every instance has delivered a frame at least as
+//    late (none can still bring an earlier one), so the log is the same as
+//    with real_time=-1 however the threads are scheduled (the first 32
+//    frames are held 16 deep, for the threads not seen yet). Only if the buffer
+//    reaches its cap (64 frames, fewer above 1 GiB) is the earliest frame
+//    analysed anyway; a frame that then arrives late is dropped, counted, and
+//    reported on stderr and in the log.
 //  * Hosts set every parameter before every frame and render frames again
 //    (MLT repeats the last frame): a repeated time in pass 1 is ignored, in
 //    pass 2 it renders the same log frame again; pass 2 re-plans only when a
@@ -266,15 +271,19 @@ class Session {
 public:
     Session(std::string path, int w, int h) : path_(std::move(path)), width_(w), height_(h) {}
 
-    void attach() {
+    // `who` is the host instance feeding frames (one per MLT worker thread).
+    void attach(const void* who) {
         std::lock_guard<std::mutex> lock(mutex_);
         ++attached_;
         max_attached_ = std::max(max_attached_, attached_);
+        feeders_.emplace(who, -HUGE_VAL);  // has delivered nothing yet
     }
     // Detaches; the last one out flushes and writes the log.
-    void detach() {
+    void detach(const void* who) {
         std::lock_guard<std::mutex> lock(mutex_);
+        feeders_.erase(who);  // it brings no more frames: what waited for it may go
         if (--attached_ == 0) finish_locked();
+        else release_locked();
     }
     // Writes the log now (f0r_deinit with instances still alive).
     void finish() {
@@ -286,7 +295,7 @@ public:
         return finished_;
     }
 
-    void offer(double time, const uint8_t* rgba, int w, int h) {
+    void offer(const void* who, double time, const uint8_t* rgba, int w, int h) {
         std::lock_guard<std::mutex> lock(mutex_);
         if (finished_ || failed_) return;
         if (w != width_ || h != height_) {
@@ -309,9 +318,12 @@ public:
             return;
         }
         ++arrived_;
+        // This instance will bring no frame before `time` from now on.
+        if (auto f = feeders_.find(who); f != feeders_.end()) f->second = std::max(f->second, time);
         if ((pushed_ > 0 && same_time(time, last_pushed_)) ||
             std::any_of(pending_.begin(), pending_.end(), [&](const auto& kv) { return same_time(kv.first, time); })) {
             ++repeats_;  // the host shows a frame again: analysed once
+            release_locked();
             return;
         }
         if (pushed_ > 0 && time < last_pushed_) {
@@ -323,16 +335,36 @@ public:
             return;
         }
         pending_.emplace(time, std::vector<uint8_t>(rgba, rgba + static_cast<size_t>(w) * h * 4));
-        // Hold back a few frames so frames that several threads finish out of
-        // order are still analysed in time order (MLT's threads start their
-        // first frames at once, before all their instances exist).
-        const size_t depth = reorder_depth();
-        while (!failed_ && pending_.size() > depth) push_front_locked();
+        release_locked();
     }
 
 private:
-    // 2 frames, and 4 more for every further instance (thread) feeding this log.
-    size_t reorder_depth() const { return static_cast<size_t>(2 + 4 * std::max(0, max_attached_ - 1)); }
+    // Frames always held back. More at the start: MLT's threads start their
+    // first frames at once, and an instance not yet seen cannot be waited for
+    // (16 frames, at most 256 MiB of them, until twice that many are analysed).
+    size_t min_hold() const {
+        const size_t bytes = std::max<size_t>(static_cast<size_t>(width_) * height_ * 4, 1);
+        const size_t start = std::clamp<size_t>((size_t(256) << 20) / bytes, 2, 16);
+        return pushed_ < static_cast<int64_t>(2 * start) ? start : 2;
+    }
+
+    // The most frames held: 64, and no more than 1 GiB of them.
+    size_t cap() const {
+        const size_t bytes = static_cast<size_t>(width_) * height_ * 4;
+        return std::clamp<size_t>((size_t(1) << 30) / std::max<size_t>(bytes, 1), 8, 64);
+    }
+
+    // Analyses, in time order, every held frame that no instance can still
+    // precede: each one has delivered a frame at least as late.
+    void release_locked() {
+        while (!failed_ && pending_.size() > min_hold()) {
+            const double front = pending_.begin()->first;
+            const bool safe = std::all_of(feeders_.begin(), feeders_.end(),
+                                          [&](const auto& f) { return f.second >= front; });
+            if (!safe && pending_.size() <= cap()) break;
+            push_front_locked();
+        }
+    }
 
     bool start_locked() {
         started_ = true;
@@ -420,9 +452,9 @@ private:
         o << "# frei0r: written by the aerostab frei0r filter. `time` is the host's frame time in the host's unit\n"
           << "# frei0r: (ffmpeg: ms; MLT: s from the filter's in-point; GStreamer: buffer time, s); pass 2 in the\n"
           << "# frei0r: same host finds each frame by its nearest time. Several host instances (MLT real_time=-N)\n"
-          << "# frei0r: share one analysis that reorders frames by time; a frame more than "
-          << reorder_depth() << " frames late is dropped\n"
-          << "# frei0r: (counted as late below): for a log that never depends on that, run MLT with real_time=-1.\n";
+          << "# frei0r: share one analysis that takes frames in time order, waiting for the slowest instance\n"
+          << "# frei0r: while it holds at most " << cap()
+          << " frames; a frame later than that is dropped (counted as late below).\n";
         if (counted_)
             o << "# frei0r: the host gave no usable frame times (ffmpeg 5.1 loses them at most frame widths): `time`\n"
               << "# frei0r: is the frame's arrival number, and pass 2 counts frames the same way.\n";
@@ -452,6 +484,7 @@ private:
     bool started_ = false, failed_ = false, finished_ = false;
     aerostab_instance* abi_ = nullptr;
     std::map<double, std::vector<uint8_t>> pending_;  // reorder buffer, by time
+    std::map<const void*, double> feeders_;            // attached instance -> latest time it delivered
     int64_t pushed_ = 0, repeats_ = 0, late_ = 0, wrong_size_ = 0, arrived_ = 0;
     bool counted_ = false;  // the host gives no usable times: frames numbered by arrival
     double last_pushed_ = 0.0;
@@ -461,17 +494,17 @@ private:
 std::mutex g_sessions_mutex;
 std::map<std::string, std::shared_ptr<Session>> g_sessions;  // live pass-1 sessions by log path
 
-std::shared_ptr<Session> join_session(const std::string& path, int w, int h) {
+std::shared_ptr<Session> join_session(const std::string& path, int w, int h, const void* who) {
     std::lock_guard<std::mutex> lock(g_sessions_mutex);
     auto& s = g_sessions[path];
     if (!s || s->finished()) s = std::make_shared<Session>(path, w, h);
-    s->attach();
+    s->attach(who);
     return s;
 }
 
-void leave_session(std::shared_ptr<Session>& s) {
+void leave_session(std::shared_ptr<Session>& s, const void* who) {
     if (!s) return;
-    s->detach();
+    s->detach(who);
     {
         std::lock_guard<std::mutex> lock(g_sessions_mutex);
         for (auto it = g_sessions.begin(); it != g_sessions.end();)
@@ -738,16 +771,16 @@ void update_render(Instance& in, double host_time, const uint32_t* src, uint32_t
 void update_analyze(Instance& in, double time, const uint32_t* src, uint32_t* dst) {
     pass_through(src, dst, in.width, in.height);
     const std::string& path = in.settings.filename;
-    if (in.session && in.session_path != path) leave_session(in.session);  // log path changed mid-pass
+    if (in.session && in.session_path != path) leave_session(in.session, &in);  // log path changed mid-pass
     if (path.empty()) {
         report("nofile1", "pass 1: parameter filename (the log path) is not set; nothing is analysed");
         return;
     }
     if (!in.session) {
-        in.session = join_session(path, in.width, in.height);
+        in.session = join_session(path, in.width, in.height, &in);
         in.session_path = path;
     }
-    in.session->offer(time, reinterpret_cast<const uint8_t*>(src), in.width, in.height);
+    in.session->offer(&in, time, reinterpret_cast<const uint8_t*>(src), in.width, in.height);
 }
 
 // GStreamer's frei0r element passes a live string property as char* instead of
@@ -845,7 +878,7 @@ void f0r_destruct(f0r_instance_t instance) {
     if (!in) return;
     F0R_TRACE("f0r_destruct %p (thread %lx)", instance, (unsigned long)pthread_self());
     try {
-        leave_session(in->session);
+        leave_session(in->session, in);
         const Renderer& r = in->render;
         if (r.unchanged > 0)
             report("", "pass 2 of " + in->settings.filename + ": " + std::to_string(r.rendered) + " frames stabilized, " +
@@ -924,7 +957,7 @@ void f0r_update(f0r_instance_t instance, double time, const uint32_t* inframe, u
         if (in->settings.analyze >= 0.5) {
             update_analyze(*in, time, inframe, outframe);
         } else {
-            if (in->session) leave_session(in->session);  // analyze switched off: pass 1 ends here
+            if (in->session) leave_session(in->session, in);  // analyze switched off: pass 1 ends here
             update_render(*in, time, inframe, outframe);
         }
     } catch (const std::exception& e) {

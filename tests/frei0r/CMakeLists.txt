@@ -80,3 +80,16 @@ aerostab_frei0r_test(gst_two_pass Frei0r.GstTwoPass FIXTURES_REQUIRED frei0r_cli
 aerostab_frei0r_test(ffmpeg_bad_logs Frei0r.FfmpegBadLogs FIXTURES_REQUIRED frei0r_clips)
 aerostab_frei0r_test(melt_bad_logs Frei0r.MeltBadLogs FIXTURES_REQUIRED frei0r_clips)
 aerostab_frei0r_test(gst_bad_logs Frei0r.GstBadLogs FIXTURES_REQUIRED frei0r_clips)
+
+# The shared pass-1 analysis fed by several instances on an exact schedule
+# (the filter loaded in-process, as a host loads it; no host program needed).
+add_executable(frei0r_reorder_tests test_frei0r_reorder.cpp)
+target_include_directories(frei0r_reorder_tests PRIVATE ${AEROSTAB_FREI0R_INCLUDE_DIR})
+target_link_libraries(frei0r_reorder_tests PRIVATE GTest::gtest_main ${CMAKE_DL_LIBS} ${OpenCV_LIBS})
+add_dependencies(frei0r_reorder_tests aerostab_frei0r)
+target_compile_definitions(frei0r_reorder_tests PRIVATE
+  FREI0R_DIR="$<TARGET_FILE_DIR:aerostab_frei0r>"
+  SAMPLES_DIR="${PROJECT_SOURCE_DIR}/samples"
+  FREI0R_TEST_DIR="${CMAKE_CURRENT_BINARY_DIR}/frei0r-test-data")
+add_test(NAME frei0r.reorder COMMAND frei0r_reorder_tests)
+set_tests_properties(frei0r.reorder PROPERTIES LABELS frei0r TIMEOUT 240)

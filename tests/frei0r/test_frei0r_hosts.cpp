@@ -88,6 +88,29 @@ std::string work_dir() {
         return r_;                                                                   \
     }()
 
+// melt 7.12 sometimes exits 0 having produced nothing at all: its consumer
+// stops at once, with or without our filter (on a loaded 2-core machine: 3 of
+// 25 plain real_time=-3 transcodes, 2 of 40 with real_time=-1; docs/frei0r.md),
+// or hangs (a run that takes 1-3 s waited 180 s; stopped here after 60 s). A
+// melt run whose OUT (output file, or pass 1's log) is then missing or empty is
+// run again, up to kMeltTries runs in all, and said aloud; every other outcome
+// is the test's to judge.
+constexpr int kMeltTries = 5;
+Proc melt_run(const std::string& dir, const std::string& name, const std::string& cmd, const std::string& out) {
+    Proc r;
+    for (int attempt = 1; attempt <= kMeltTries; ++attempt) {
+        fs::remove(out);
+        r = sh("timeout -k 5 60 " + cmd, dir + "/" + name + ".out");
+        const bool nothing = !fs::exists(out) || fs::file_size(out) == 0;
+        if (!((r.code == 0 && nothing) || r.code == 124 || r.code == 137)) break;
+        std::printf("[ note     ] melt %s try %d: exit %d with %s (melt's own start-up failure)%s\n", name.c_str(),
+                    attempt, r.code, fs::exists(out) ? "an empty output" : "no output",
+                    attempt < kMeltTries ? "; running it again" : "");
+    }
+    EXPECT_EQ(r.code, 0) << name << " failed: " << cmd << "\n" << r.out;
+    return r;
+}
+
 // Residual shake (px) of VIDEO against the world still, from aeroeval's JSON.
 double shake(const std::string& video, const std::string& still, const std::string& dir) {
     const Proc r = sh(std::string(AEROEVAL_BIN) + " shake " + q(video) + " --image " + q(still) + " --json - 2>/dev/null",
@@ -256,11 +279,10 @@ TEST(Frei0r, FfmpegWithoutFrameTimes) {
 TEST(Frei0r, MeltTwoPass) {
     REQUIRE_HOST(MELT_BIN, "melt");
     const std::string d = work_dir(), log = kTestDir + "/melt-rt1.log", out = d + "/melt.mp4";
-    fs::remove(log);
-    const Proc p1 = RUN_OK(d, "pass1", melt_pass1(kClip, log));
+    const Proc p1 = melt_run(d, "pass1", melt_pass1(kClip, log), log);
     EXPECT_NE(p1.out.find("pass 1 wrote " + log + ": 90 frames"), std::string::npos) << p1.out;
     EXPECT_EQ(log_frames(log), kFrames);
-    RUN_OK(d, "pass2", melt_pass2(kClip, log, out));
+    melt_run(d, "pass2", melt_pass2(kClip, log, out), out);
     EXPECT_EQ(frame_count(out, d), kFrames);
     expect_matches_aerohost("melt", shake(out, kStill, d), "clip.aerohost.shake", "clip.input.shake");
 }
@@ -272,7 +294,7 @@ TEST(Frei0r, MeltThreadsGiveTheSameLog) {
     REQUIRE_HOST(MELT_BIN, "melt");
     const std::string d = work_dir(), log = d + "/melt-rt3.log", single = kTestDir + "/melt-rt1.log";
     ASSERT_TRUE(fs::exists(single)) << "needs Frei0r.MeltTwoPass's log";
-    RUN_OK(d, "pass1", melt_pass1(kClip, log, -3));
+    melt_run(d, "pass1", melt_pass1(kClip, log, -3), log);
     const std::string text = slurp(log);
     std::smatch m;
     ASSERT_TRUE(std::regex_search(text, m, std::regex("# frei0r: frames (\\d+) instances (\\d+) repeats (\\d+) late (\\d+)")))
@@ -285,17 +307,18 @@ TEST(Frei0r, MeltThreadsGiveTheSameLog) {
     // Pass 2 is per frame: threads give the very same frames.
     const std::string raw_opts = "f=rawvideo pix_fmt=rgba an=1";
     const std::string one = d + "/rt1.rgba", three = d + "/rt3.rgba";
-    RUN_OK(d, "pass2-rt1", melt_pass2(kClip, single, one, raw_opts));
+    melt_run(d, "pass2-rt1", melt_pass2(kClip, single, one, raw_opts), one);
     std::string cmd = melt_pass2(kClip, single, three, raw_opts);
     cmd.replace(cmd.find("real_time=-1"), 12, "real_time=-3");
-    RUN_OK(d, "pass2-rt3", cmd);
+    melt_run(d, "pass2-rt3", cmd, three);
     EXPECT_EQ(fs::file_size(one), uintmax_t(kW) * kH * 4 * kFrames);
     EXPECT_TRUE(slurp(one) == slurp(three)) << "pass 2 with real_time=-3 differs from real_time=-1";
 
     // With moving objects, the tracks too are the same whatever the threads.
     const std::string m1 = d + "/movers-rt1.log", m3 = d + "/movers-rt3.log";
-    RUN_OK(d, "movers-rt1", melt_pass1(kMovers, m1));
-    RUN_OK(d, "movers-rt3", melt_pass1(kMovers, m3, -3));
+    melt_run(d, "movers-rt1", melt_pass1(kMovers, m1), m1);
+    const Proc p3 = melt_run(d, "movers-rt3", melt_pass1(kMovers, m3, -3), m3);
+    EXPECT_EQ(p3.out.find("too late"), std::string::npos) << p3.out;
     const auto a = motions(m1), b = motions(m3);
     const auto objects = std::count_if(a.begin(), a.end(), [](const std::string& l) { return l.rfind("object ", 0) == 0; });
     std::printf("[ figures  ] melt movers clip: %zu object records with real_time=-1\n", size_t(objects));
@@ -371,15 +394,19 @@ struct HostCase {
 
 void check_bad_logs(const HostCase& h) {
     const std::string d = work_dir();
+    // melt runs get melt_run's retry of its own start-up failure; the others run once.
+    const auto run = [&](const std::string& name, const std::string& cmd, const std::string& out) {
+        return h.name == "melt" ? melt_run(d, name, cmd, out) : RUN_OK(d, name, cmd);
+    };
     const std::string plain = d + "/plain.rgba";
-    RUN_OK(d, "plain", h.plain_raw(plain));
+    run("plain", h.plain_raw(plain), plain);
     const uintmax_t expect_bytes = uintmax_t(kW) * kH * 4 * kFrames;
     ASSERT_EQ(fs::file_size(plain), expect_bytes) << "the host's plain decode";
     const std::string plain_bytes = slurp(plain);
 
     const std::string stale = d + "/stale.log", small = d + "/small.log";
-    RUN_OK(d, "stale-pass1", h.pass1(kStale, stale));
-    RUN_OK(d, "small-pass1", h.pass1(kSmall, small));
+    run("stale-pass1", h.pass1(kStale, stale), stale);
+    run("small-pass1", h.pass1(kSmall, small), small);
     ASSERT_EQ(log_frames(stale), kStaleFrames);
     ASSERT_EQ(log_frames(small), kSmallFrames);
 
@@ -394,17 +421,7 @@ void check_bad_logs(const HostCase& h) {
     for (const auto& c : cases) {
         SCOPED_TRACE(h.name + " pass 2 with log: " + c.name);
         const std::string out = d + "/" + c.name + ".rgba";
-        // Seen twice with melt on a loaded machine, both times right after
-        // MLT's one-frame probe: exit 0 with nothing written, or a hang. One
-        // retry, said aloud; a second failure fails the test.
-        Proc r = sh("timeout -k 5 120 " + h.pass2_raw(c.log, out), d + "/pass2-" + c.name + ".out");
-        if (r.code == 124 || r.code == 137 || (r.code == 0 && fs::exists(out) && fs::file_size(out) == 0)) {
-            std::printf("[ note     ] %s pass 2 (%s) exited %d with %s; retrying once\n", h.name.c_str(), c.name.c_str(),
-                        r.code, fs::exists(out) ? "an empty output" : "no output");
-            r = RUN_OK(d, "pass2-" + c.name + "-retry", "timeout -k 5 120 " + h.pass2_raw(c.log, out));
-        } else {
-            EXPECT_EQ(r.code, 0) << "pass 2 (" << c.name << ") failed:\n" << r.out;
-        }
+        const Proc r = run("pass2-" + c.name, h.pass2_raw(c.log, out), out);
         EXPECT_NE(r.out.find(c.message), std::string::npos) << r.out;
         EXPECT_NE(r.out.find("frames pass through unchanged"), std::string::npos) << r.out;
         EXPECT_TRUE(std::regex_search(r.out, std::regex(": 0 frames stabilized, \\d+ passed through unchanged")))

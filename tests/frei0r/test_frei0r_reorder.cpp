@@ -1,0 +1,179 @@
+// Pass 1 of the frei0r filter fed by several instances at once, as MLT does
+// with real_time=-N (one instance per worker thread, each taking its frames in
+// time order): the shared analysis must write the same log as one instance fed
+// in order, however late one thread brings its frame. The real filter
+// (<build>/frei0r-1/aerostab.so) is loaded and called as a host calls it, so
+// the schedule is exact rather than left to a loaded machine.
+#include <dlfcn.h>
+
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+#include <functional>
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+#include <sstream>
+#include <string>
+#include <vector>
+
+extern "C" {
+#include <frei0r.h>
+}
+
+namespace fs = std::filesystem;
+
+namespace {
+
+constexpr int kW = 240, kH = 180;
+
+struct Frei0r {
+    void* handle = nullptr;
+    int (*init)() = nullptr;
+    void (*deinit)() = nullptr;
+    f0r_instance_t (*construct)(unsigned, unsigned) = nullptr;
+    void (*destruct)(f0r_instance_t) = nullptr;
+    void (*set_param)(f0r_instance_t, f0r_param_t, int) = nullptr;
+    void (*update)(f0r_instance_t, double, const uint32_t*, uint32_t*) = nullptr;
+
+    Frei0r() {
+        handle = dlopen(FREI0R_DIR "/aerostab.so", RTLD_NOW | RTLD_LOCAL);
+        if (!handle) return;
+        init = reinterpret_cast<int (*)()>(dlsym(handle, "f0r_init"));
+        deinit = reinterpret_cast<void (*)()>(dlsym(handle, "f0r_deinit"));
+        construct = reinterpret_cast<f0r_instance_t (*)(unsigned, unsigned)>(dlsym(handle, "f0r_construct"));
+        destruct = reinterpret_cast<void (*)(f0r_instance_t)>(dlsym(handle, "f0r_destruct"));
+        set_param = reinterpret_cast<void (*)(f0r_instance_t, f0r_param_t, int)>(dlsym(handle, "f0r_set_param_value"));
+        update = reinterpret_cast<void (*)(f0r_instance_t, double, const uint32_t*, uint32_t*)>(
+            dlsym(handle, "f0r_update"));
+    }
+    ~Frei0r() {
+        if (handle) dlclose(handle);
+    }
+    bool ok() const { return init && deinit && construct && destruct && set_param && update; }
+};
+
+// A shaky clip of the aerial still: frame i is a crop moved by a few pixels.
+std::vector<std::vector<uint32_t>> shaky_frames(int count) {
+    cv::Mat still = cv::imread(SAMPLES_DIR "/aero1.jpg", cv::IMREAD_COLOR);
+    std::vector<std::vector<uint32_t>> frames;
+    if (still.empty()) return frames;
+    cv::resize(still, still, cv::Size(kW + 40, kH + 40), 0, 0, cv::INTER_AREA);
+    cv::RNG rng(7);
+    for (int i = 0; i < count; ++i) {
+        const int dx = 20 + static_cast<int>(std::lround(rng.gaussian(4.0))) + i / 4;
+        const int dy = 20 + static_cast<int>(std::lround(rng.gaussian(4.0)));
+        cv::Mat rgba;
+        cv::cvtColor(still(cv::Rect(std::clamp(dx, 0, 40), std::clamp(dy, 0, 40), kW, kH)), rgba, cv::COLOR_BGR2RGBA);
+        std::vector<uint32_t> f(static_cast<size_t>(kW) * kH);
+        std::memcpy(f.data(), rgba.data, f.size() * 4);
+        frames.push_back(std::move(f));
+    }
+    return frames;
+}
+
+// Pass 1 into LOG with N instances; deliveries[k] = {instance, frame index},
+// in the order the host calls f0r_update. Returns the log's text.
+std::string pass1(const Frei0r& f, const std::string& log, int instances,
+                  const std::vector<std::pair<int, int>>& deliveries,
+                  const std::vector<std::vector<uint32_t>>& frames) {
+    fs::remove(log);
+    EXPECT_EQ(f.init(), 1);
+    std::vector<f0r_instance_t> in;
+    for (int i = 0; i < instances; ++i) in.push_back(f.construct(kW, kH));
+    std::vector<uint32_t> out(static_cast<size_t>(kW) * kH);
+    const char* path = log.c_str();
+    for (const auto& [who, index] : deliveries) {
+        double analyze = 1.0;
+        f.set_param(in[static_cast<size_t>(who)], &analyze, 0);                        // analyze
+        f.set_param(in[static_cast<size_t>(who)], const_cast<char**>(&path), 1);       // filename
+        f.update(in[static_cast<size_t>(who)], index / 30.0, frames[static_cast<size_t>(index)].data(), out.data());
+        EXPECT_EQ(out, frames[static_cast<size_t>(index)]) << "pass 1 passes frames through unchanged";
+    }
+    for (auto* i : in) f.destruct(i);  // the last one out writes the log
+    f.deinit();
+    std::ifstream s(log);
+    std::ostringstream t;
+    t << s.rdbuf();
+    return t.str();
+}
+
+// The log without the adapter's own notes (they name the instance count).
+std::string body(const std::string& log) {
+    std::istringstream in(log);
+    std::string out;
+    for (std::string line; std::getline(in, line);)
+        if (line.rfind("# frei0r:", 0) != 0) out += line + "\n";
+    return out;
+}
+
+std::string notes(const std::string& log) {
+    std::istringstream in(log);
+    std::string out;
+    for (std::string line; std::getline(in, line);)
+        if (line.rfind("# frei0r: frames", 0) == 0) out += line;
+    return out;
+}
+
+class Frei0rReorder : public ::testing::Test {
+protected:
+    void SetUp() override {
+        ASSERT_TRUE(f_.ok()) << "cannot load " FREI0R_DIR "/aerostab.so: " << dlerror();
+        dir_ = fs::path(FREI0R_TEST_DIR) / "reorder";
+        fs::create_directories(dir_);
+        frames_ = shaky_frames(kFrames);
+        ASSERT_EQ(frames_.size(), size_t(kFrames)) << "cannot read " SAMPLES_DIR "/aero1.jpg";
+        std::vector<std::pair<int, int>> in_order;
+        for (int i = 0; i < kFrames; ++i) in_order.emplace_back(0, i);
+        single_ = pass1(f_, (dir_ / "single.log").string(), 1, in_order, frames_);
+        ASSERT_NE(single_.find("\nframes " + std::to_string(kFrames) + "\n"), std::string::npos) << single_;
+    }
+
+    static constexpr int kFrames = 100;
+    Frei0r f_;
+    fs::path dir_;
+    std::vector<std::vector<uint32_t>> frames_;
+    std::string single_;
+};
+
+// Three workers take frames round-robin; worker 0 stalls on frame 9 while the
+// other two run on to frame 40 (31 frames ahead), then everyone goes on.
+TEST_F(Frei0rReorder, SlowThreadGivesTheSameLog) {
+    std::vector<std::pair<int, int>> order;
+    for (int i = 0; i < 9; ++i) order.emplace_back(i % 3, i);
+    int next = 10, w = 1;
+    for (; next <= 40; ++next, w = 3 - w) order.emplace_back(w, next);  // workers 1 and 2 only
+    order.emplace_back(0, 9);
+    for (int i = next; i < kFrames; ++i) order.emplace_back(i % 3, i);
+    const std::string multi = pass1(f_, (dir_ / "slow.log").string(), 3, order, frames_);
+    std::printf("[ figures  ] %s\n", notes(multi).c_str());
+    EXPECT_NE(notes(multi).find("frames 100 instances 3 repeats 0 late 0"), std::string::npos) << notes(multi);
+    EXPECT_EQ(body(multi), body(single_));
+}
+
+// The third worker is slow to start: its first frame (2) comes after ten later
+// frames, before any frame of it was seen.
+TEST_F(Frei0rReorder, LateStartingThreadGivesTheSameLog) {
+    std::vector<std::pair<int, int>> order{{0, 0}, {1, 1}};
+    for (int i = 3; i <= 12; ++i) order.emplace_back(i % 2, i);
+    order.emplace_back(2, 2);
+    for (int i = 13; i < kFrames; ++i) order.emplace_back(i % 3, i);
+    const std::string multi = pass1(f_, (dir_ / "start.log").string(), 3, order, frames_);
+    std::printf("[ figures  ] %s\n", notes(multi).c_str());
+    EXPECT_NE(notes(multi).find("frames 100 instances 3 repeats 0 late 0"), std::string::npos) << notes(multi);
+    EXPECT_EQ(body(multi), body(single_));
+}
+
+// One instance stops bringing frames but stays alive (an idle worker): the
+// others' frames are held up to the buffer's cap, then analysed in order; none
+// is lost and the log is the same.
+TEST_F(Frei0rReorder, IdleInstanceHoldsUpNothingForever) {
+    std::vector<std::pair<int, int>> order{{0, 0}};
+    for (int i = 1; i < kFrames; ++i) order.emplace_back(1 + i % 2, i);
+    const std::string multi = pass1(f_, (dir_ / "idle.log").string(), 3, order, frames_);
+    std::printf("[ figures  ] %s\n", notes(multi).c_str());
+    EXPECT_NE(notes(multi).find("frames 100 instances 3 repeats 0 late 0"), std::string::npos) << notes(multi);
+    EXPECT_EQ(body(multi), body(single_));
+}
+
+}  // namespace
