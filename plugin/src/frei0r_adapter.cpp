@@ -303,6 +303,8 @@ public:
             report("size:" + path_, "pass 1 of " + path_ + " analyses " + std::to_string(width_) + "x" +
                                         std::to_string(height_) + " frames; frames of " + std::to_string(w) + "x" +
                                         std::to_string(h) + " (another instance of the host) are ignored");
+            feeders_.erase(who);  // brings nothing to wait for
+            release_locked();
             return;
         }
         if (!started_) {
@@ -335,6 +337,7 @@ public:
             return;
         }
         pending_.emplace(time, std::vector<uint8_t>(rgba, rgba + static_cast<size_t>(w) * h * 4));
+        most_held_ = std::max(most_held_, static_cast<int64_t>(pending_.size()));
         release_locked();
     }
 
@@ -460,7 +463,7 @@ private:
               << "# frei0r: is the frame's arrival number, and pass 2 counts frames the same way.\n";
         o
           << "# frei0r: frames " << pushed_ << " instances " << max_attached_ << " repeats " << repeats_ << " late "
-          << late_ << " wrong_size " << wrong_size_ << "\n";
+          << late_ << " wrong_size " << wrong_size_ << " most_held " << most_held_ << "\n";
         if (late_ > 0)
             o << "# frei0r: WARNING: " << late_
               << " frame(s) arrived out of order and are NOT in this log; rerun pass 1 with MLT real_time=-1\n";
@@ -486,6 +489,7 @@ private:
     std::map<double, std::vector<uint8_t>> pending_;  // reorder buffer, by time
     std::map<const void*, double> feeders_;            // attached instance -> latest time it delivered
     int64_t pushed_ = 0, repeats_ = 0, late_ = 0, wrong_size_ = 0, arrived_ = 0;
+    int64_t most_held_ = 0;  // the most frames the reorder buffer held at once (its memory)
     bool counted_ = false;  // the host gives no usable times: frames numbered by arrival
     double last_pushed_ = 0.0;
     std::vector<Signature> sigs_;

@@ -107,6 +107,12 @@ std::string body(const std::string& log) {
     return out;
 }
 
+// "most_held N" of the notes: the most frames the reorder buffer held at once.
+int most_held(const std::string& log) {
+    const auto p = log.find(" most_held ");
+    return p == std::string::npos ? -1 : std::atoi(log.c_str() + p + 11);
+}
+
 std::string notes(const std::string& log) {
     std::istringstream in(log);
     std::string out;
@@ -117,23 +123,28 @@ std::string notes(const std::string& log) {
 
 class Frei0rReorder : public ::testing::Test {
 protected:
-    void SetUp() override {
-        ASSERT_TRUE(f_.ok()) << "cannot load " FREI0R_DIR "/aerostab.so: " << dlerror();
+    // The clip and the reference log (one instance, frames in order), made once.
+    static void SetUpTestSuite() {
         dir_ = fs::path(FREI0R_TEST_DIR) / "reorder";
         fs::create_directories(dir_);
         frames_ = shaky_frames(kFrames);
-        ASSERT_EQ(frames_.size(), size_t(kFrames)) << "cannot read " SAMPLES_DIR "/aero1.jpg";
+        Frei0r f;
+        if (!f.ok() || frames_.size() != size_t(kFrames)) return;
         std::vector<std::pair<int, int>> in_order;
         for (int i = 0; i < kFrames; ++i) in_order.emplace_back(0, i);
-        single_ = pass1(f_, (dir_ / "single.log").string(), 1, in_order, frames_);
+        single_ = pass1(f, (dir_ / "single.log").string(), 1, in_order, frames_);
+    }
+    void SetUp() override {
+        ASSERT_TRUE(f_.ok()) << "cannot load " FREI0R_DIR "/aerostab.so: " << dlerror();
+        ASSERT_EQ(frames_.size(), size_t(kFrames)) << "cannot read " SAMPLES_DIR "/aero1.jpg";
         ASSERT_NE(single_.find("\nframes " + std::to_string(kFrames) + "\n"), std::string::npos) << single_;
     }
 
     static constexpr int kFrames = 100;
+    static inline fs::path dir_;
+    static inline std::vector<std::vector<uint32_t>> frames_;
+    static inline std::string single_;
     Frei0r f_;
-    fs::path dir_;
-    std::vector<std::vector<uint32_t>> frames_;
-    std::string single_;
 };
 
 // Three workers take frames round-robin; worker 0 stalls on frame 9 while the
@@ -148,6 +159,7 @@ TEST_F(Frei0rReorder, SlowThreadGivesTheSameLog) {
     const std::string multi = pass1(f_, (dir_ / "slow.log").string(), 3, order, frames_);
     std::printf("[ figures  ] %s\n", notes(multi).c_str());
     EXPECT_NE(notes(multi).find("frames 100 instances 3 repeats 0 late 0"), std::string::npos) << notes(multi);
+    EXPECT_EQ(most_held(multi), 34) << "frames 7, 8 and 10..40 wait for frame 9, which then joins them";
     EXPECT_EQ(body(multi), body(single_));
 }
 
@@ -164,6 +176,39 @@ TEST_F(Frei0rReorder, LateStartingThreadGivesTheSameLog) {
     EXPECT_EQ(body(multi), body(single_));
 }
 
+// MLT makes one instance per frame size (preview scaling): an instance of
+// another size, whose frames are ignored, is not waited for either.
+TEST_F(Frei0rReorder, OtherSizeInstanceIsNotWaitedFor) {
+    EXPECT_EQ(f_.init(), 1);
+    const std::string log = (dir_ / "size.log").string();
+    fs::remove(log);
+    f0r_instance_t main = f_.construct(kW, kH), small = f_.construct(kW / 2, kH / 2);
+    const char* path = log.c_str();
+    double analyze = 1.0;
+    for (auto* i : {main, small}) {
+        f_.set_param(i, &analyze, 0);
+        f_.set_param(i, const_cast<char**>(&path), 1);
+    }
+    std::vector<uint32_t> out(static_cast<size_t>(kW) * kH), tiny(static_cast<size_t>(kW / 2) * (kH / 2), 0u),
+        tiny_out(tiny.size());
+    f_.update(main, 0.0, frames_[0].data(), out.data());
+    f_.update(small, 0.0, tiny.data(), tiny_out.data());
+    // The main instance goes on; the analysis must not wait for the small one
+    // (it would hold 64 frames, then lose none but keep them all in memory).
+    for (int i = 1; i < kFrames; ++i) f_.update(main, i / 30.0, frames_[static_cast<size_t>(i)].data(), out.data());
+    f_.destruct(main);
+    f_.destruct(small);
+    f_.deinit();
+    std::ifstream s(log);
+    std::ostringstream t;
+    t << s.rdbuf();
+    std::printf("[ figures  ] %s\n", notes(t.str()).c_str());
+    EXPECT_NE(notes(t.str()).find("frames 100 instances 2 repeats 0 late 0 wrong_size 1"), std::string::npos)
+        << notes(t.str());
+    EXPECT_LE(most_held(t.str()), 17) << "held frames for the other size's instance";
+    EXPECT_EQ(body(t.str()), body(single_));
+}
+
 // One instance stops bringing frames but stays alive (an idle worker): the
 // others' frames are held up to the buffer's cap, then analysed in order; none
 // is lost and the log is the same.
@@ -173,6 +218,7 @@ TEST_F(Frei0rReorder, IdleInstanceHoldsUpNothingForever) {
     const std::string multi = pass1(f_, (dir_ / "idle.log").string(), 3, order, frames_);
     std::printf("[ figures  ] %s\n", notes(multi).c_str());
     EXPECT_NE(notes(multi).find("frames 100 instances 3 repeats 0 late 0"), std::string::npos) << notes(multi);
+    EXPECT_EQ(most_held(multi), 65) << "held up to the cap of 64 frames, never more";
     EXPECT_EQ(body(multi), body(single_));
 }
 
