@@ -25,12 +25,15 @@ test: build
 # The whole suite under AddressSanitizer + UndefinedBehaviorSanitizer. Every
 # report of every process goes to build-asan/sanitizer-reports/ (log_path), so
 # one in a child whose failure a test expects (aerohost exits 1, as ASan does)
-# still fails the run. Five of the six whole-clip detection tests, the
-# stopping-vehicles clip and the two synth scenes run the code of seed 1 on
-# other data, for figures; under ASan they would take 9 of the run's minutes,
-# so the sanitized run leaves them out.
+# still fails the run. Left out, because they run code that other tests
+# already run under ASan, on other data, for figures (about 11 minutes of CPU
+# under ASan): five of the six whole-clip detection tests, the stopping-vehicles
+# clip, the two synth scenes and the detection-mode and large-mover comparisons
+# (seed 1 runs the same detection path); and e2e (171 s: aerohost on a 400x300
+# clip, whose decode -> plugin -> encode loop the host tests run under ASan on
+# damaged, audio and odd-size inputs).
 SAN_REPORTS = $(CURDIR)/build-asan/sanitizer-reports
-SAN_SKIP = ^(Seeds/ShakyClip[.]DetectsAndTracksMovingObjects/seed[345678]|Scenes/SynthScene|StoppingVehicles[.])
+SAN_SKIP = ^(Seeds/ShakyClip[.]DetectsAndTracksMovingObjects/seed[345678]|Scenes/SynthScene|StoppingVehicles[.]|DetectionModes[.]|CameraMotion[.]LargeMover|e2e)
 sanitize:
 	rm -rf $(SAN_REPORTS) && mkdir -p $(SAN_REPORTS)
 	@status=0; \

@@ -25,7 +25,7 @@ namespace fs = std::filesystem;
 
 namespace {
 
-constexpr int kW = 240, kH = 180;
+constexpr int kW = 160, kH = 120;  // small: the test runs under ASan too
 
 struct Frei0r {
     void* handle = nullptr;
