@@ -346,16 +346,14 @@ private:
     // first frames at once, and an instance not yet seen cannot be waited for
     // (16 frames, at most 256 MiB of them, until twice that many are analysed).
     size_t min_hold() const {
-        const size_t bytes = std::max<size_t>(static_cast<size_t>(width_) * height_ * 4, 1);
-        const size_t start = std::clamp<size_t>((size_t(256) << 20) / bytes, 2, 16);
+        const size_t start = std::clamp<size_t>((size_t(256) << 20) / frame_bytes(), 2, 16);
         return pushed_ < static_cast<int64_t>(2 * start) ? start : 2;
     }
 
     // The most frames held: 64, and no more than 1 GiB of them.
-    size_t cap() const {
-        const size_t bytes = static_cast<size_t>(width_) * height_ * 4;
-        return std::clamp<size_t>((size_t(1) << 30) / std::max<size_t>(bytes, 1), 8, 64);
-    }
+    size_t cap() const { return std::clamp<size_t>((size_t(1) << 30) / frame_bytes(), 8, 64); }
+
+    size_t frame_bytes() const { return std::max<size_t>(static_cast<size_t>(width_) * height_ * 4, 1); }
 
     // Analyses, in time order, every held frame that no instance can still
     // precede: each one has delivered a frame at least as late.

@@ -8,9 +8,11 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <cmath>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
-#include <functional>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 #include <sstream>
@@ -72,6 +74,13 @@ std::vector<std::vector<uint32_t>> shaky_frames(int count) {
     return frames;
 }
 
+std::string read_text(const std::string& path) {
+    std::ifstream s(path);
+    std::ostringstream t;
+    t << s.rdbuf();
+    return t.str();
+}
+
 // Pass 1 into LOG with N instances; deliveries[k] = {instance, frame index},
 // in the order the host calls f0r_update. Returns the log's text.
 std::string pass1(const Frei0r& f, const std::string& log, int instances,
@@ -92,10 +101,7 @@ std::string pass1(const Frei0r& f, const std::string& log, int instances,
     }
     for (auto* i : in) f.destruct(i);  // the last one out writes the log
     f.deinit();
-    std::ifstream s(log);
-    std::ostringstream t;
-    t << s.rdbuf();
-    return t.str();
+    return read_text(log);
 }
 
 // The log without the adapter's own notes (they name the instance count).
@@ -199,14 +205,12 @@ TEST_F(Frei0rReorder, OtherSizeInstanceIsNotWaitedFor) {
     f_.destruct(main);
     f_.destruct(small);
     f_.deinit();
-    std::ifstream s(log);
-    std::ostringstream t;
-    t << s.rdbuf();
-    std::printf("[ figures  ] %s\n", notes(t.str()).c_str());
-    EXPECT_NE(notes(t.str()).find("frames 100 instances 2 repeats 0 late 0 wrong_size 1"), std::string::npos)
-        << notes(t.str());
-    EXPECT_LE(most_held(t.str()), 17) << "held frames for the other size's instance";
-    EXPECT_EQ(body(t.str()), body(single_));
+    const std::string text = read_text(log);
+    std::printf("[ figures  ] %s\n", notes(text).c_str());
+    EXPECT_NE(notes(text).find("frames 100 instances 2 repeats 0 late 0 wrong_size 1"), std::string::npos)
+        << notes(text);
+    EXPECT_LE(most_held(text), 17) << "held frames for the other size's instance";
+    EXPECT_EQ(body(text), body(single_));
 }
 
 // One instance stops bringing frames but stays alive (an idle worker): the
