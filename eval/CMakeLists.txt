@@ -27,6 +27,7 @@ add_library(aerostab_eval STATIC
   src/still_registration.cpp
   src/synth.cpp
   src/view_path.cpp
+  src/world3d.cpp
 )
 target_include_directories(aerostab_eval PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_include_directories(aerostab_eval SYSTEM PUBLIC ${OpenCV_INCLUDE_DIRS})
@@ -39,6 +40,7 @@ if(TARGET aerostab_media)
     cli/main.cpp
     cli/args.cpp
     cli/cmd_synth.cpp
+    cli/cmd_synth3d.cpp
     cli/cmd_shake.cpp
     cli/cmd_metrics.cpp
     cli/cmd_compare.cpp

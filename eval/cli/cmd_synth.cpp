@@ -9,6 +9,7 @@
 #include "aeroeval/path_csv.hpp"
 #include "aeroeval/shake.hpp"
 #include "aeroeval/synth.hpp"
+#include "aeroeval/world3d.hpp"
 
 #include <memory>
 
@@ -125,7 +126,8 @@ void applyScene(const std::string& name, SynthConfig& c, MoverConfig& m) {
         c.shake_px = 0, c.rot_shake_deg = 0, c.zoom_shake = 0;
         m.large = 1, m.vehicles = 8, m.people = 6, m.parked = 4;
     } else {
-        throw UsageError("--scene must be hover, pan, handheld or static-movers, not '" + name + "'");
+        throw UsageError("--scene must be hover, pan, handheld, static-movers, forward, orbit or low-hover, not '" +
+                         name + "'");
     }
 }
 
@@ -140,6 +142,9 @@ std::string partialName(const std::string& path) {
 }  // namespace
 
 int runSynth(const std::vector<std::string>& argv) {
+    // Scenes with depth have their own renderer and options.
+    for (size_t i = 0; i + 1 < argv.size(); ++i)
+        if (argv[i] == "--scene" && isScene3DName(argv[i + 1])) return runSynth3D(argv);
     const Args a(argv,
                  {"--image", "-o", "--output", "--path-out", "--size", "--frames", "--fps", "--seed", "--shake",
                   "--rot-shake", "--zoom-shake", "--pan", "--rot", "--zoom", "--noise", "--crf", "--preset",

@@ -9,6 +9,8 @@
 namespace aeroeval::cli {
 
 int runSynth(const std::vector<std::string>& args);
+// aeroeval synth --scene forward|orbit|low-hover (cmd_synth3d.cpp).
+int runSynth3D(const std::vector<std::string>& args);
 int runShake(const std::vector<std::string>& args);
 int runMetrics(const std::vector<std::string>& args);
 int runCompare(const std::vector<std::string>& args);

@@ -253,6 +253,15 @@ bool insideShape(const SceneObject& o, double u, double v) {
 
 }  // namespace
 
+ObjectSample sampleObject(const SceneObject& o, cv::Point2d shadow, int k, cv::Point2d w, cv::Vec3f& colour) {
+    if (k < 0 || k >= int(o.pos.size())) return ObjectSample::None;
+    const double th = o.heading[k], ch = std::cos(th), sh = std::sin(th);
+    const cv::Point2d d = w - o.pos[k];
+    if (shade(o, ch * d.x + sh * d.y, -sh * d.x + ch * d.y, colour)) return ObjectSample::Body;
+    const cv::Point2d ds = d - shadow * o.width;
+    return insideShape(o, ch * ds.x + sh * ds.y, -sh * ds.x + ch * ds.y) ? ObjectSample::Shadow : ObjectSample::None;
+}
+
 void ObjectLayer::renderWorld(cv::Mat& img, const Mat3& world_to_image, int k) const {
     if (k < 0 || k >= scene_.frames) return;
     const Mat3 image_to_world = world_to_image.inv();

@@ -109,6 +109,12 @@ private:
     ObjectScene scene_;
 };
 
+// One sample of object `o`'s look at world point `w` in frame k (the same
+// shapes and colours ObjectLayer draws; world3d.cpp shades ground hits with
+// it): Body (colour set), Shadow (`shadow` = ObjectScene::shadow) or None.
+enum class ObjectSample { None, Body, Shadow };
+ObjectSample sampleObject(const SceneObject& o, cv::Point2d shadow, int k, cv::Point2d w, cv::Vec3f& colour);
+
 struct ObjectBox {
     int frame = 0;  // 0-based frame index
     int id = 0;
