@@ -8,6 +8,8 @@
 #include "progress.hpp"
 #include "video_io.hpp"
 
+#include "aeroeval/world3d.hpp"
+
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -42,7 +44,9 @@ const char* const kCompareUsage =
     "clips: video files, or directories (every .mp4/.mkv/.mov/.avi in them). Sidecars of\n"
     "CLIP.mp4, used when present: CLIP.path.csv (synth true path: residual shake),\n"
     "CLIP.gt.txt (MOT ground truth of the movers: detection), CLIP.still.jpg|.png (the\n"
-    "world still: residual shake in still mode; else --image).\n"
+    "world still: residual shake in still mode; else --image, except for clips with a\n"
+    "CLIP.structure.txt: scenes with depth do not register to the still, their residual\n"
+    "shake comes from CLIP.path.csv, the ground-plane path).\n"
     "\n"
     "systems (--systems, comma-separated, default all):\n"
     "  original  the clip itself\n"
@@ -62,7 +66,8 @@ const char* const kCompareUsage =
     "options:\n"
     "  --out DIR            output directory (required)\n"
     "  --clips LIST         clips or directories, comma-separated (positional CLIPs also count)\n"
-    "  --make-clips SCENES  first render these synth scenes into DIR/clips (needs --image);\n"
+    "  --make-clips SCENES  first render these synth scenes into DIR/clips (needs --image;\n"
+    "                       hover, pan, handheld, static-movers, forward, orbit, low-hover);\n"
     "                       with --frames (default 240), --size (640x480), --seed S (default 1;\n"
     "                       the i-th scene, from 0, gets seed S + i)\n"
     "  --image STILL        world still for clips without a CLIP.still.* sidecar\n"
@@ -246,6 +251,7 @@ int runCompare(const std::vector<std::string>& argv) {
                                            "--gt-out", base + ".gt.txt", "--parked-out", base + ".parked.txt",
                                            "--scene", sc, "--frames", a.str("--frames", "240"), "--size",
                                            a.str("--size", "640x480"), "--seed", seed, "--quiet"};
+            if (isScene3DName(sc)) sa.insert(sa.end(), {"--structure-out", base + ".structure.txt"});
             const int rc = runSynth(sa);
             if (rc != 0) throw InputError("synth of scene '" + sc + "' failed");
             clip_args.push_back(base + ".mp4");
@@ -262,7 +268,10 @@ int runCompare(const std::vector<std::string>& argv) {
         if (isFile(b + ".gt.txt")) c.gt = b + ".gt.txt";
         for (const char* ext : {".still.jpg", ".still.png", ".still.jpeg"})
             if (c.still.empty() && isFile(b + ext)) c.still = b + ext;
-        if (c.still.empty()) c.still = a.str("--image", "");
+        // A clip with depth (a .structure.txt sidecar: synth's forward, orbit,
+        // low-hover) does not register to the still: its residual shake comes
+        // from the ground-plane path instead.
+        if (c.still.empty() && !isFile(b + ".structure.txt")) c.still = a.str("--image", "");
         clips.push_back(c);
     };
     for (const std::string& p : clip_args) {

@@ -15,7 +15,8 @@ namespace aeroeval::cli {
 
 const char* const kMetricsUsage =
     "usage: aeroeval metrics VIDEO [--original IN] [--image STILL] [--gt-path PATH.csv]\n"
-    "                              [--tracks T.txt --gt GT.txt] [--iou 0.2] [--csv FILE] [--json FILE]\n"
+    "                              [--tracks T.txt --gt GT.txt [--structure S.txt]] [--iou 0.2]\n"
+    "                              [--csv FILE] [--json FILE]\n"
     "\n"
     "Figures of VIDEO (typically a stabilizer's output; IN is what it was given):\n"
     "  PSNR_k = 10 log10(255^2 / MSE(Y_k, Y_k+1)) on luma (the decoded Y plane as\n"
@@ -37,7 +38,8 @@ const char* const kMetricsUsage =
     "  detection against MOT ground truth (--tracks and --gt): per frame one-to-one\n"
     "    Hungarian matching at IoU >= --iou, consider-0 GT boxes ignored; summed over\n"
     "    frames: DR = TP/(TP+FN), FAR = FP/(TP+FP), FP per frame; CLEAR-MOT MOTA, MOTP\n"
-    "    (mean IoU), ID switches (py-motmetrics 1.4.0 rules); IDF1, IDP, IDR.\n"
+    "    (mean IoU), ID switches (py-motmetrics 1.4.0 rules); IDF1, IDP, IDR; false\n"
+    "    tracks (ids matching no GT box in more than half of their frames) per 100 frames.\n"
     "\n"
     "options:\n"
     "  --original IN        the video VIDEO was made from (same frame count and size)\n"
@@ -45,6 +47,10 @@ const char* const kMetricsUsage =
     "  --gt-path CSV        synth path CSV of the original (true shake for reference)\n"
     "  --tracks FILE        detections/tracks, MOTChallenge results format\n"
     "  --gt FILE            MOTChallenge ground truth (aeroeval synth --gt-out)\n"
+    "  --structure FILE     boxes of static structure (aeroeval synth --structure-out): false tracks\n"
+    "                       (a track id whose boxes match no GT box at --iou in more than half of its\n"
+    "                       frames) are also counted \"on structure\" when, in more than half of\n"
+    "                       their frames, >= 50% of the box lies inside one structure box\n"
     "  --iou T              IoU threshold for a match (default 0.2)\n"
     "  --tracks-origin 1|0  1 (default): the tracks' left/top are 1-based as in MOTChallenge (and\n"
     "                       aeroeval's GT); 0: 0-based (a box at the top-left pixel has left 0)\n"
@@ -94,7 +100,7 @@ void addMetricsJson(JsonObject& j, const std::string& p, const VideoMetrics& m) 
 
 int runMetrics(const std::vector<std::string>& argv) {
     const Args a(argv,
-                 {"--original", "--image", "--gt-path", "--tracks", "--gt", "--iou", "--sift-features", "--window", "--tracks-frame", "--tracks-origin",
+                 {"--original", "--image", "--gt-path", "--tracks", "--gt", "--structure", "--iou", "--sift-features", "--window", "--tracks-frame", "--tracks-origin",
                   "--csv", "--json", "--threads"},
                  {"--no-shake", "--progress", "--quiet"});
     if (a.positional().size() != 1) throw UsageError("expected exactly one VIDEO argument");
@@ -115,6 +121,9 @@ int runMetrics(const std::vector<std::string>& argv) {
     opt.tracks_in_output = tracks_frame == "output";
     if (opt.tracks_in_output && !a.get("--original")) throw UsageError("--tracks-frame output needs --original");
     if (bool(tracks_path) != bool(gt_file)) throw UsageError("--tracks and --gt go together");
+    const auto structure_file = a.get("--structure");
+    if (structure_file && !gt_file) throw UsageError("--structure needs --tracks and --gt");
+    if (structure_file && opt.tracks_in_output) throw UsageError("--structure needs --tracks-frame input");
     const auto json_path = a.get("--json");
     const bool json_stdout = json_path && *json_path == "-";
     FILE* human = json_stdout ? stderr : stdout;
@@ -122,7 +131,8 @@ int runMetrics(const std::vector<std::string>& argv) {
     // Inputs first, so that a broken ground-truth file fails before minutes of work.
     std::optional<PathRecord> truth;
     if (auto p = a.get("--gt-path")) truth = readPathFile(*p);
-    std::optional<std::vector<MotRow>> gt, tracks;
+    std::optional<std::vector<MotRow>> gt, tracks, structure;
+    if (structure_file) structure = readMotFile(*structure_file, MotKind::GroundTruth);
     if (gt_file) {
         gt = readMotFile(*gt_file, MotKind::GroundTruth);
         tracks = readMotFile(*tracks_path, MotKind::Results);
@@ -208,6 +218,11 @@ int runMetrics(const std::vector<std::string>& argv) {
         if (!f) throw InputError("cannot write per-frame CSV '" + *c + "'");
     }
 
+    // Whole false tracks (needs the tracks in the original's frames, as the GT).
+    std::optional<FalseTrackSummary> false_tracks;
+    if (m.have_detection && !opt.tracks_in_output)
+        false_tracks = countFalseTracks(*gt, *tracks, structure ? &*structure : nullptr, m.frames, opt.iou);
+
     std::optional<ShakeSummary> true_shake;
     if (truth) true_shake = residualShake(truth->truth, m.size, m.lowpass);
 
@@ -231,6 +246,12 @@ int runMetrics(const std::vector<std::string>& argv) {
             j.add("dr", d.dr).add("far", d.far).add("fp_per_frame", d.fp_per_frame);
             j.add("mota", d.mota).add("motp_iou", d.motp).add("id_switches", d.switches);
             j.add("idf1", d.idf1).add("idp", d.idp).add("idr", d.idr);
+        }
+        if (false_tracks) {
+            j.add("tracks", false_tracks->tracks).add("false_tracks", false_tracks->false_tracks);
+            if (structure) j.add("false_tracks_structure", false_tracks->false_on_structure);
+            j.add("false_tracks_per_100_frames", false_tracks->per_100_frames);
+            if (structure) j.add("false_tracks_structure_per_100_frames", false_tracks->structure_per_100_frames);
         }
         j.add("seconds", m.seconds + (ref ? ref->seconds : 0.0), 4);
         const std::string text = j.str();
@@ -295,6 +316,15 @@ int runMetrics(const std::vector<std::string>& argv) {
                      "IDR %.4f)\n",
                      d.iou, d.gt_objects, d.gt_boxes, d.detections, d.ignored, d.tp, d.fp, d.fn, d.dr, d.far,
                      d.fp_per_frame, d.mota, d.motp, d.switches, d.idf1, d.idp, d.idr);
+    }
+    if (false_tracks) {
+        std::fprintf(human, "false tracks (matching no GT box in more than half of their frames): %d of %d tracks, "
+                            "%.2f per 100 frames",
+                     false_tracks->false_tracks, false_tracks->tracks, false_tracks->per_100_frames);
+        if (structure)
+            std::fprintf(human, "; on static structure %d (%.2f per 100 frames)", false_tracks->false_on_structure,
+                         false_tracks->structure_per_100_frames);
+        std::fprintf(human, "\n");
     }
     std::fprintf(human, "time: %.1f s\n", m.seconds + (ref ? ref->seconds : 0.0));
     return 0;

@@ -188,4 +188,48 @@ DetectionSummary evaluateDetections(const std::vector<MotRow>& gt, const std::ve
     return s;
 }
 
+FalseTrackSummary countFalseTracks(const std::vector<MotRow>& gt, const std::vector<MotRow>& tracks,
+                                   const std::vector<MotRow>* structure, int frames, double iou, double overlap) {
+    FalseTrackSummary out;
+    out.frames = frames;
+    auto index = [frames](const std::vector<MotRow>& rows) {
+        std::vector<std::vector<const MotRow*>> by(size_t(std::max(frames, 0)) + 1);
+        for (const MotRow& r : rows)
+            if (r.frame >= 1 && r.frame <= frames) by[size_t(r.frame)].push_back(&r);
+        return by;
+    };
+    const auto g = index(gt);
+    const auto st = structure ? index(*structure) : std::vector<std::vector<const MotRow*>>();
+    struct Count {
+        int frames = 0, unmatched = 0, on_structure = 0;
+    };
+    std::map<int, Count> per_id;
+    for (const MotRow& t : tracks) {
+        if (t.frame < 1 || t.frame > frames) continue;
+        Count& c = per_id[t.id];
+        ++c.frames;
+        bool matched = false;
+        for (const MotRow* q : g[size_t(t.frame)]) matched = matched || boxIou(t.box, q->box) >= iou;
+        if (!matched) ++c.unmatched;
+        if (structure && t.box.area() > 0) {
+            double best = 0;
+            for (const MotRow* q : st[size_t(t.frame)]) best = std::max(best, (t.box & q->box).area() / t.box.area());
+            if (best >= overlap) ++c.on_structure;
+        }
+    }
+    out.tracks = int(per_id.size());
+    for (const auto& [id, c] : per_id) {
+        if (2 * c.unmatched <= c.frames) continue;
+        ++out.false_tracks;
+        out.false_ids.push_back(id);
+        if (2 * c.on_structure > c.frames) ++out.false_on_structure;
+    }
+    if (frames > 0) {
+        out.per_100_frames = 100.0 * out.false_tracks / frames;
+        out.structure_per_100_frames = 100.0 * out.false_on_structure / frames;
+    }
+    return out;
+}
+
 }  // namespace aeroeval
+

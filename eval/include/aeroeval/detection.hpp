@@ -66,4 +66,24 @@ struct DetectionSummary {
 DetectionSummary evaluateDetections(const std::vector<MotRow>& gt, const std::vector<MotRow>& tracks, int frames,
                                     double iou_threshold);
 
+// False tracks (whole tracks, not boxes): a track (one id of `tracks`) is
+// false when in more than half of its frames its box matches no GT box at
+// IoU >= iou (any GT box of that frame, consider-0 ones included: a track on
+// a stopped or half-hidden mover is no false track). A false track is "on
+// structure" when in more than half of its frames at least `overlap` of its
+// box area lies inside one box of `structure` (aeroeval synth
+// --structure-out: buildings, trees, poles) of that frame.
+struct FalseTrackSummary {
+    int frames = 0;
+    int tracks = 0;             // distinct track ids
+    int false_tracks = 0;
+    int false_on_structure = 0; // of false_tracks
+    double per_100_frames = 0;  // false_tracks * 100 / frames
+    double structure_per_100_frames = 0;
+    std::vector<int> false_ids;
+};
+FalseTrackSummary countFalseTracks(const std::vector<MotRow>& gt, const std::vector<MotRow>& tracks,
+                                   const std::vector<MotRow>* structure, int frames, double iou,
+                                   double overlap = 0.5);
+
 }  // namespace aeroeval
