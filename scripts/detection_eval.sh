@@ -1,9 +1,13 @@
 #!/usr/bin/env bash
 # Moving-object detection on the `aeroeval synth --scene` clips (the set
 # docs/moving_objects.md reports): hover, hover + 1 large vehicle, pan,
-# handheld and static-movers, seeds 1-3, 640x480, 200 frames. Prints DR, FAR
-# and IDF1 per clip (aeroeval metrics, IoU >= 0.2) and the number of clips
-# meeting the bar (DR >= 0.85, FAR <= 0.2). A benchmark: asserts nothing.
+# handheld and static-movers, and the scenes with depth (parallax) forward,
+# orbit and low-hover, seeds 1-3, 640x480, 200 frames. Prints DR, FAR and
+# IDF1 per clip (aeroeval metrics, IoU >= 0.2), false tracks per 100 frames
+# (track ids matching no GT box in more than half of their frames; "on
+# structure": those lying mostly on buildings, trees or poles, depth scenes
+# only) and the number of clips meeting the bar (DR >= 0.85, FAR <= 0.2).
+# A benchmark: asserts nothing.
 #   scripts/detection_eval.sh [BUILD_DIR] [CLIP_CACHE_DIR] [-p key=value ...]
 # Clips are made once into CLIP_CACHE_DIR (default: a temporary directory);
 # the -p options go to aerohost (compare a parameter against the defaults).
@@ -24,27 +28,29 @@ done
 [ -r samples/aero1.jpg ] || { echo "detection_eval: samples/aero1.jpg is missing" >&2; exit 1; }
 
 clips=()
-for scene in handheld hover hoverL pan static-movers; do
+for scene in handheld hover hoverL pan static-movers forward orbit low-hover; do
   for seed in 1 2 3; do clips+=("${scene}_s$seed"); done
 done
 
 make_clip() {  # name
   local name=$1 scene=${1%_s*} seed=${1##*_s} extra=()
   [ "$scene" = hoverL ] && { scene=hover; extra=(--large 1); }
+  case $scene in forward | orbit | low-hover) extra=(--structure-out "$CACHE/$name.structure.txt") ;; esac
   [ -s "$CACHE/$name.mp4" ] && [ -s "$CACHE/$name.gt.txt" ] && return 0
   "$EVAL" synth --image samples/aero1.jpg -o "$CACHE/$name.mp4" --scene "$scene" "${extra[@]}" \
     --size 640x480 --frames 200 --seed "$seed" --gt-out "$CACHE/$name.gt.txt" >"$T/$name.synth.txt" 2>&1 ||
     { echo "detection_eval: aeroeval synth failed on $name:" >&2; tail -3 "$T/$name.synth.txt" >&2; exit 1; }
 }
 
-run_clip() {  # name -> "DR FAR IDF1"
-  local name=$1
+run_clip() {  # name -> "DR FAR IDF1 FALSE_PER_100 STRUCTURE_PER_100" (the last "-" without structure boxes)
+  local name=$1 st=()
   shift
+  [ -s "$CACHE/$name.structure.txt" ] && st=(--structure "$CACHE/$name.structure.txt")
   $HOST "$CACHE/$name.mp4" --pass 1 --log "$T/$name.log" --tracks "$T/$name.t.txt" "$@" >"$T/$name.host.txt" 2>&1 ||
     { echo "detection_eval: aerohost failed on $name: $(tail -1 "$T/$name.host.txt")" >&2; return 1; }
-  "$EVAL" metrics "$CACHE/$name.mp4" --tracks "$T/$name.t.txt" --gt "$CACHE/$name.gt.txt" --no-shake \
-    --json "$T/$name.json" >/dev/null 2>&1
-  python3 -c 'import json,sys; d=json.load(open(sys.argv[1])); d=d.get("detection",d); print("%.3f %.3f %.3f"%(d["dr"],d["far"],d["idf1"]))' "$T/$name.json"
+  "$EVAL" metrics "$CACHE/$name.mp4" --tracks "$T/$name.t.txt" --gt "$CACHE/$name.gt.txt" "${st[@]}" \
+    --no-shake --json "$T/$name.json" >/dev/null 2>&1
+  python3 -c 'import json,sys; d=json.load(open(sys.argv[1])); d=d.get("detection",d); s=d.get("false_tracks_structure_per_100_frames"); print("%.3f %.3f %.3f %.2f %s"%(d["dr"],d["far"],d["idf1"],d["false_tracks_per_100_frames"],"-" if s is None else "%.2f"%s))' "$T/$name.json"
 }
 
 for c in "${clips[@]}"; do make_clip "$c"; done
@@ -58,12 +64,12 @@ for c in "${clips[@]}"; do
   [ -s "$T/$c.res" ] || { echo "detection_eval: no figures for $c (see the message above)" >&2; exit 1; }
 done
 
-echo "| clip | DR | FAR | IDF1 |"
-echo "|---|---|---|---|"
+echo "| clip | DR | FAR | IDF1 | false tracks /100 fr | on structure /100 fr |"
+echo "|---|---|---|---|---|---|"
 met=0
 for c in "${clips[@]}"; do
-  read -r dr far idf1 <"$T/$c.res"
-  echo "| $c | $dr | $far | $idf1 |"
+  read -r dr far idf1 ft fts <"$T/$c.res"
+  echo "| $c | $dr | $far | $idf1 | $ft | $fts |"
   awk -v d="$dr" -v f="$far" 'BEGIN{exit !(d>=0.85 && f<=0.2)}' && met=$((met + 1))
 done
-cat "$T"/*.res | awk -v met=$met -v n=${#clips[@]} '{d+=$1; f+=$2; i+=$3} END{printf "mean DR %.3f FAR %.3f IDF1 %.3f; bar (DR >= 0.85, FAR <= 0.2) met on %d of %d clips\n", d/NR, f/NR, i/NR, met, n}'
+cat "$T"/*.res | awk -v met=$met -v n=${#clips[@]} '{d+=$1; f+=$2; i+=$3; t+=$4} END{printf "mean DR %.3f FAR %.3f IDF1 %.3f, false tracks %.2f per 100 frames; bar (DR >= 0.85, FAR <= 0.2) met on %d of %d clips\n", d/NR, f/NR, i/NR, t/NR, met, n}'

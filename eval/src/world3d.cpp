@@ -775,39 +775,53 @@ World3D::World3D(const cv::Mat& still, const Scene3DConfig& cfg) : cfg_(cfg), im
             SceneObject o;
             o.id = next_id++;
             o.kind = ObjectKind::Vehicle;
-            Plan m;
-            m.speed = rng.uniform(mc.vehicle_speed_lo, mc.vehicle_speed_hi);
-            const double u_stop = rng.uniform(), t_lo = rng.uniform();
-            const double dt = rng.uniform(8.0, 30.0) * (rng.uniform() < 0.5 ? -1 : 1);
-            const int stop_len = int(rng.uniform(40.0, 100.0));
+            // Cars do not drive through each other: a plan that comes closer
+            // than half their lengths to an earlier car (its crossing partner
+            // excepted) is drawn again, up to 20 times.
             const bool in_pair = i < paired, second = in_pair && i % 2 == 1;
-            if (second) {
-                // The cross street through the partner's intersection.
-                const double cu = kPitch * std::round(partner.p.x / kPitch), cv_ = kPitch * std::round(partner.p.y / kPitch);
-                const double sgn = rng.uniform() < 0.5 ? 1 : -1;
-                if (partner.dir.x == 0) m.dir = {sgn, 0}, m.p = {cu, cv_ + sgn * kLane};
-                else m.dir = {0, sgn}, m.p = {cu - sgn * kLane, cv_};
-                m.anchor = std::clamp(int(std::lround(partner.anchor + dt)), 0, n - 1);
-            } else {
-                m.stops = !in_pair && u_stop < mc.stop_share;
-                m.stop_len = stop_len;
-                m.anchor = std::clamp(int(m.stops ? (0.1 + 0.4 * t_lo) * n : (0.2 + 0.6 * t_lo) * n), 0, n - 1);
-                cv::Point2d q = pointInView(m.anchor);
-                if (in_pair) {
-                    // Pairs meet at an intersection.
-                    q = {kPitch * std::round(q.x / kPitch), kPitch * std::round(q.y / kPitch) + 0.01};
+            Plan m;
+            for (int attempt = 0; attempt < 20; ++attempt) {
+                m = Plan();
+                m.speed = rng.uniform(mc.vehicle_speed_lo, mc.vehicle_speed_hi);
+                const double u_stop = rng.uniform(), t_lo = rng.uniform();
+                const double dt = rng.uniform(8.0, 30.0) * (rng.uniform() < 0.5 ? -1 : 1);
+                const int stop_len = int(rng.uniform(40.0, 100.0));
+                if (second) {
+                    // The cross street through the partner's intersection.
+                    const double cu = kPitch * std::round(partner.p.x / kPitch), cv_ = kPitch * std::round(partner.p.y / kPitch);
+                    const double sgn = rng.uniform() < 0.5 ? 1 : -1;
+                    if (partner.dir.x == 0) m.dir = {sgn, 0}, m.p = {cu, cv_ + sgn * kLane};
+                    else m.dir = {0, sgn}, m.p = {cu - sgn * kLane, cv_};
+                    m.anchor = std::clamp(int(std::lround(partner.anchor + dt)), 0, n - 1);
+                } else {
+                    m.stops = !in_pair && u_stop < mc.stop_share;
+                    m.stop_len = stop_len;
+                    m.anchor = std::clamp(int(m.stops ? (0.1 + 0.4 * t_lo) * n : (0.2 + 0.6 * t_lo) * n), 0, n - 1);
+                    cv::Point2d q = pointInView(m.anchor);
+                    if (in_pair) {
+                        // Pairs meet at an intersection.
+                        q = {kPitch * std::round(q.x / kPitch), kPitch * std::round(q.y / kPitch) + 0.01};
+                    }
+                    m.p = snap(q, kLane, m.dir, rng);
+                    if (in_pair) {
+                        if (m.dir.x == 0) m.p.y = kPitch * std::round(m.p.y / kPitch);
+                        else m.p.x = kPitch * std::round(m.p.x / kPitch);
+                    }
                 }
-                m.p = snap(q, kLane, m.dir, rng);
-                if (in_pair) {
-                    if (m.dir.x == 0) m.p.y = kPitch * std::round(m.p.y / kPitch);
-                    else m.p.x = kPitch * std::round(m.p.x / kPitch);
+                integrate(m, o);
+                const double len = rng.uniform(mc.vehicle_len_lo, mc.vehicle_len_hi);
+                o.length = len / s0;
+                o.width = len * rng.uniform(0.40, 0.47) / s0;
+                bool clear = true;
+                for (size_t j = 0; j < sc.objects.size() && clear; ++j) {
+                    if (second && j + 1 == sc.objects.size()) continue;
+                    const SceneObject& q = sc.objects[j];
+                    const double gap = 0.5 * (o.length + q.length) + 1.0;
+                    for (int t = 0; t < n && clear; ++t) clear = cv::norm(o.pos[t] - q.pos[t]) > gap;
                 }
-                partner = m;
+                if (clear) break;
             }
-            integrate(m, o);
-            const double len = rng.uniform(mc.vehicle_len_lo, mc.vehicle_len_hi);
-            o.length = len / s0;
-            o.width = len * rng.uniform(0.40, 0.47) / s0;
+            if (!second) partner = m;
             o.colour = carPaint(rng);
             sc.objects.push_back(std::move(o));
         }

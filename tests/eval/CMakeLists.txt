@@ -13,6 +13,7 @@ add_executable(eval_tests
   test_movers.cpp
   test_detection.cpp
   test_metrics.cpp
+  test_world3d.cpp
 )
 target_link_libraries(eval_tests PRIVATE aerostab_eval opencv_imgcodecs GTest::gtest_main)
 target_compile_definitions(eval_tests PRIVATE AEROSTAB_SAMPLES_DIR="${_aeroeval_samples}")
