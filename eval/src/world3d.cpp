@@ -209,7 +209,7 @@ Scene3DConfig scene3DPreset(const std::string& name) {
         c.altitude = 260, c.orbit_radius = 310, c.orbit_rate_deg = 0.25;
     } else if (name == "low-hover") {
         c.kind = Scene3DKind::LowHover;
-        c.altitude = 330, c.pitch_deg = 10, c.sway = 3.0;
+        c.altitude = 330, c.pitch_deg = 10, c.sway = 5.0;
         c.pos_shake = 0.3;
     } else {
         throw std::invalid_argument("unknown 3D scene '" + name + "' (forward, orbit, low-hover)");
@@ -452,11 +452,11 @@ World3D::World3D(const cv::Mat& still, const Scene3DConfig& cfg) : cfg_(cfg), im
         const cv::Point2d h(std::cos(yaw), std::sin(yaw));
         const cv::Point2d c0 = centre + cv::Point2d(lay.uniform(-50, 50), lay.uniform(-50, 50)) -
                                cfg.altitude * std::tan(pitch) * h;
-        // Wind sway: slow (0.03-0.12 Hz) drift, part of the intended path (a
+        // Wind sway: slow (0.04-0.15 Hz) drift, part of the intended path (a
         // stabilizer should not fight it); it is what makes parallax here.
         Rng srng(mixSeed(cfg.seed, 31002));
         ShakeSpec sp;
-        sp.rms = cfg.sway, sp.sines = 3, sp.f_lo_hz = 0.03, sp.f_hi_hz = 0.12, sp.ar_share = 0.0;
+        sp.rms = cfg.sway, sp.sines = 3, sp.f_lo_hz = 0.04, sp.f_hi_hz = 0.15, sp.ar_share = 0.0;
         const auto sx = makeShake(sp, n, cfg.fps, srng), sy = makeShake(sp, n, cfg.fps, srng);
         sp.rms = cfg.sway * 0.3;
         const auto sz = makeShake(sp, n, cfg.fps, srng);
@@ -623,7 +623,7 @@ World3D::World3D(const cv::Mat& still, const Scene3DConfig& cfg) : cfg_(cfg), im
                 if (bc.x < x0 - kPitch || bc.x > x1 + kPitch || bc.y < y0 - kPitch || bc.y > y1 + kPitch) continue;
                 std::vector<cv::Rect2d> taken;  // grid-space footprints already used
                 const double kind = r.uniform();
-                if (kind < 0.18) {
+                if (kind < 0.25) {
                     // Park: trees scattered.
                     const int nt = int(r.uniform(6, 13));
                     for (int t = 0; t < nt; ++t) {
@@ -639,11 +639,11 @@ World3D::World3D(const cv::Mat& still, const Scene3DConfig& cfg) : cfg_(cfg), im
                     // 1, 2 or 4 buildings.
                     const double lu = r.uniform();
                     const int nu = lu < 0.35 ? 1 : 2, nv = lu < 0.35 ? 1 : (lu < 0.65 ? 1 : 2);
-                    const double setback = r.uniform(10, 18);
+                    const double setback = r.uniform(14, 24);
                     const double cell_u = (inner - 2 * setback) / nu, cell_v = (inner - 2 * setback) / nv;
                     for (int a = 0; a < nu; ++a)
                         for (int b = 0; b < nv; ++b) {
-                            if (nu * nv > 1 && r.uniform() < 0.12) continue;  // an empty lot
+                            if (nu * nv > 1 && r.uniform() < 0.25) continue;  // an empty lot
                             const double gap = r.uniform(5, 9);
                             double hu = 0.5 * cell_u - gap, hv = 0.5 * cell_v - gap;
                             const cv::Point2d q(bu0 + setback + (a + 0.5) * cell_u, bv0 + setback + (b + 0.5) * cell_v);

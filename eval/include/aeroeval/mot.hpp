@@ -6,7 +6,8 @@
 // (a box whose left edge is the left edge of pixel column 0 has left = 1; a
 // cv::Rect r is written r.x + 1, r.y + 1, r.width, r.height). Metrics only use
 // differences of coordinates between files, so any consistent origin works.
-// Classes written by aeroeval synth (MOT17 numbering): 1 = pedestrian, 3 = car.
+// Classes written by aeroeval synth (MOT17 numbering): 1 = pedestrian, 3 = car;
+// its --structure-out (scenes with depth): 20 = building, 21 = tree, 22 = pole.
 #pragma once
 
 #include <opencv2/core.hpp>
