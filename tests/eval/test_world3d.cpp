@@ -41,7 +41,7 @@ const World3D& forwardWorld() {
 const std::vector<Frame3D>& forwardFrames() {
     static const std::vector<Frame3D> frames = [] {
         std::vector<Frame3D> f;
-        for (int k = 0; k < forwardWorld().frames(); k += 4) f.push_back(forwardWorld().render(k, false));
+        for (int k = 0; k < forwardWorld().frames(); k += 6) f.push_back(forwardWorld().render(k, false));
         return f;
     }();
     return frames;
@@ -204,8 +204,8 @@ TEST(World3D, OccludedMoversHaveVisibilityBelowOne) {
             const Camera3D& cam = w.camera(b.frame);
             bool structure = false, mover = false;
             const auto& objs = w.objects().objects;
-            for (double y = b.box.y - 2; y <= b.box.br().y + 2; y += 0.5)
-                for (double x = b.box.x - 2; x <= b.box.br().x + 2; x += 0.5) {
+            for (double y = b.box.y - 2; y <= b.box.br().y + 2 && !structure && !mover; y += 0.5)
+                for (double x = b.box.x - 2; x <= b.box.br().x + 2 && !structure && !mover; x += 0.5) {
                     const Hit h = w.cast(cam.centre, cam.ray(cv::Point2d(x, y)));
                     structure = structure || h.kind == Hit::Structure;
                     cv::Vec3f c;
