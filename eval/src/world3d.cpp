@@ -592,8 +592,9 @@ World3D::World3D(const cv::Mat& still, const Scene3DConfig& cfg) : cfg_(cfg), im
             return &W.prims.back();
         };
         auto addTree = [&](Rng& r, cv::Point2d g_centre, double crown) {
-            const double height = r.uniform(15, 40);
-            const double rz = std::min(crown * r.uniform(1.0, 1.3), 0.45 * height);
+            // Height in proportion to the crown (no lollipops), 15-40.
+            const double height = std::clamp(crown * r.uniform(2.3, 3.6), 15.0, 40.0);
+            const double rz = std::clamp(0.42 * height, crown, 1.5 * crown);
             const double cz = height - rz;
             const cv::Point2d c = W.fromGrid(g_centre);
             const int owner = addStructure(StructureInfo::Tree, height, c);
@@ -669,7 +670,7 @@ World3D::World3D(const cv::Mat& still, const Scene3DConfig& cfg) : cfg_(cfg), im
                     // Street trees in the front gardens (between the block edge and the buildings).
                     for (int side = 0; side < 4; ++side) {
                         if (r.uniform() < 0.45) continue;
-                        const double spacing = r.uniform(24, 40), crown = r.uniform(4.5, 7.0);
+                        const double spacing = r.uniform(24, 40), crown = r.uniform(5.5, 8.5);
                         const double off = std::min(setback * 0.5, crown + 0.5);
                         for (double s = r.uniform(10, 20); s < inner - 10; s += spacing) {
                             cv::Point2d q;
