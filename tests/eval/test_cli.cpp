@@ -258,6 +258,54 @@ static const std::string& shortClip(const std::function<CliResult(const std::str
     return path;
 }
 
+// A scene with depth: ground truth of movers and structure, the ground-plane
+// path, and metrics counting false tracks (one on a building) with --structure.
+TEST_F(Cli, SynthSceneWithDepthAndFalseTracksOnStructure) {
+    const std::string b = tmp("depth");
+    const CliResult r = run("synth --image '" + samplePath("aero1.jpg") + "' -o '" + b + ".mp4' --scene orbit "
+                            "--size 192x144 --frames 12 --seed 4 --gt-out '" + b + ".gt.txt' --structure-out '" + b +
+                            ".structure.txt' --path-out '" + b + ".path.csv' --preset ultrafast");
+    ASSERT_EQ(r.code, 0) << r.err;
+    EXPECT_NE(r.out.find("ms/frame"), std::string::npos) << r.out;
+    auto rows = [](const std::string& text) {
+        std::vector<std::vector<double>> out;
+        std::istringstream in(text);
+        std::string line;
+        while (std::getline(in, line)) {
+            std::vector<double> v(9);
+            if (std::sscanf(line.c_str(), "%lf,%lf,%lf,%lf,%lf,%lf,%lf,%lf,%lf", &v[0], &v[1], &v[2], &v[3], &v[4],
+                            &v[5], &v[6], &v[7], &v[8]) == 9)
+                out.push_back(v);
+        }
+        return out;
+    };
+    const auto gt = rows(slurp(b + ".gt.txt")), st = rows(slurp(b + ".structure.txt"));
+    ASSERT_FALSE(gt.empty());
+    ASSERT_FALSE(st.empty());
+    for (const auto& v : gt) EXPECT_TRUE(v[7] == 1 || v[7] == 3);
+    for (const auto& v : st) EXPECT_TRUE(v[7] >= 20 && v[7] <= 22);
+    EXPECT_EQ(csvColumn(slurp(b + ".path.csv"), 0).size(), 12u);
+    // Tracks: the GT itself, plus one false track on the largest building box of every frame.
+    std::ofstream t(b + ".tracks.txt");
+    for (const auto& v : gt) t << int(v[0]) << "," << int(v[1]) << "," << v[2] << "," << v[3] << "," << v[4] << "," << v[5] << ",1,-1,-1,-1\n";
+    for (int f = 1; f <= 12; ++f) {
+        const std::vector<double>* best = nullptr;
+        for (const auto& v : st)
+            if (int(v[0]) == f && v[7] == 20 && (!best || v[4] * v[5] > (*best)[4] * (*best)[5])) best = &v;
+        ASSERT_NE(best, nullptr);
+        const auto& v = *best;
+        t << f << ",999," << v[2] + 0.25 * v[4] << "," << v[3] + 0.25 * v[5] << "," << 0.5 * v[4] << "," << 0.5 * v[5] << ",1,-1,-1,-1\n";
+    }
+    t.close();
+    const CliResult m = run("metrics '" + b + ".mp4' --tracks '" + b + ".tracks.txt' --gt '" + b + ".gt.txt' --structure '" +
+                            b + ".structure.txt' --no-shake --sift-features 100 --json -");
+    ASSERT_EQ(m.code, 0) << m.err;
+    EXPECT_EQ(jsonNumber(m.out, "false_tracks"), 1) << m.out;
+    EXPECT_EQ(jsonNumber(m.out, "false_tracks_structure"), 1) << m.out;
+    EXPECT_NEAR(jsonNumber(m.out, "false_tracks_per_100_frames"), 100.0 / 12, 1e-4) << m.out;
+    EXPECT_EQ(run("metrics '" + b + ".mp4' --structure '" + b + ".structure.txt'").code, 2);
+}
+
 // (PSNR) per-frame PSNR equals ffmpeg's psnr filter on the same frame pairs
 // (the Y plane; ffmpeg's metadata printed with 6 decimals).
 TEST_F(Cli, MetricsPsnrAgreesWithFfmpeg) {
