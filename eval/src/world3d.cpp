@@ -11,6 +11,7 @@
 #include <climits>
 #include <cmath>
 #include <cstdint>
+#include <cstring>
 #include <limits>
 #include <stdexcept>
 
@@ -60,6 +61,16 @@ struct Prim {
     float floor_h = 10, bay = 8;  // wall pattern
     float seed = 0;
 };
+
+// Pyramid level for a footprint of fp texels: log2(max(fp, 1)) by the
+// exponent/mantissa split (piecewise linear, continuous: no level jumps that
+// would flicker; per sample it is a hot path).
+inline float lodOf(float fp) {
+    if (!(fp > 1.0f)) return 0.0f;
+    uint32_t b;
+    std::memcpy(&b, &fp, 4);
+    return float(b) * (1.0f / 8388608.0f) - 127.0f;
+}
 
 // Integer hash -> [0, 1).
 inline float hash3(int x, int y, int z) {
@@ -347,7 +358,7 @@ cv::Vec3f World3D::Impl::shade(const Prim& p, V3 o, V3 d, float t, int face, flo
     if (face == 5) {
         // Roof: the still elsewhere, tinted and flattened; a parapet along the edge.
         const float edge = std::min(p.hx - std::abs(lx), p.hy - std::abs(ly));
-        const float lod = std::log2(std::max(fp, 1.0f));
+        const float lod = lodOf(fp);
         cv::Vec3f tex = roof.lookup(x.x + p.ox, x.y + p.oy, lod);
         const float grey = 0.333f * (tex[0] + tex[1] + tex[2]);
         cv::Vec3f c;
@@ -1062,7 +1073,7 @@ Frame3D World3D::render(int k, bool with_noise, bool intended) const {
                         const float gx = org.x + best * d.x, gy = org.y + best * d.y;
                         const float fp = best * fp_per_t / std::sqrt(std::max(0.05f, -d.z));
                         c = W.ground.lookup(gx - float(W.ground_origin.x), gy - float(W.ground_origin.y),
-                                            std::log2(std::max(fp, 1.0f)));
+                                            lodOf(fp));
                         bool shadowed = false;
                         for (int mi : mlist) {
                             cv::Vec3f mc;
@@ -1079,7 +1090,7 @@ Frame3D World3D::render(int k, bool with_noise, bool intended) const {
                         c = sky;
                     }
                     if (best < kInf) {
-                        const float hz = 1.0f - std::exp(-best / 6000.0f);
+                        const float hz = best / (best + 6000.0f);  // haze, ~1 - exp(-t / 6000)
                         c = c * (1 - hz) + haze * hz;
                     }
                     acc += c;
