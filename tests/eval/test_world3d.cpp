@@ -160,7 +160,7 @@ TEST(World3D, RoofsAreNotMappedByTheGroundHomographyParallaxGrowsWithHeight) {
 
 TEST(World3D, GroundTruthBoxesCoverTheMoversColour) {
     const World3D& w = forwardWorld();
-    int boxes = 0;
+    int boxes = 0, exact = 0;
     for (const Frame3D& f : forwardFrames())
         for (const ObjectBox& b : f.objects) {
             if (b.kind != ObjectKind::Vehicle || b.visibility < 0.95) continue;
@@ -178,12 +178,33 @@ TEST(World3D, GroundTruthBoxesCoverTheMoversColour) {
                     if (cv::norm(d) < 40) ++like;
                 }
             EXPECT_GE(like, std::max(2, int(0.1 * r.area()))) << "id " << b.id << " frame " << b.frame;
+            // The rendered footprint is where the ground-plane homography puts
+            // the car's corners (box edges on half pixels, and the rounded
+            // corners of a turned car reach less far: within 1.5 px).
+            if (b.visibility >= 0.999) {
+                const Mat3 H = w.camera(b.frame).groundHomography();
+                const double c = std::cos(o.heading[b.frame]), sn = std::sin(o.heading[b.frame]);
+                double x0 = 1e9, y0 = 1e9, x1 = -1e9, y1 = -1e9;
+                for (int su = -1; su <= 1; su += 2)
+                    for (int sv = -1; sv <= 1; sv += 2) {
+                        const double u = 0.5 * su * o.length, v = 0.5 * sv * o.width;
+                        const cv::Point2d q = apply(H, o.pos[b.frame] + cv::Point2d(c * u - sn * v, sn * u + c * v));
+                        x0 = std::min(x0, q.x), x1 = std::max(x1, q.x), y0 = std::min(y0, q.y), y1 = std::max(y1, q.y);
+                    }
+                // Pixel centres at integers: the edges of the covered area are 0.5 further out.
+                EXPECT_NEAR(b.box.x, x0 + 0.5, 1.5) << "id " << b.id;
+                EXPECT_NEAR(b.box.y, y0 + 0.5, 1.5) << "id " << b.id;
+                EXPECT_NEAR(b.box.br().x, x1 + 0.5, 1.5) << "id " << b.id;
+                EXPECT_NEAR(b.box.br().y, y1 + 0.5, 1.5) << "id " << b.id;
+                ++exact;
+            }
             // Size in the image: 15-25 px at the nominal scale, perspective makes it 0.5-2x.
             EXPECT_GT(std::max(b.box.width, b.box.height), 5.0);
             EXPECT_LT(std::max(b.box.width, b.box.height), 60.0);
             ++boxes;
         }
     EXPECT_GT(boxes, 30);
+    EXPECT_GT(exact, 20);
 }
 
 TEST(World3D, OccludedMoversHaveVisibilityBelowOne) {
