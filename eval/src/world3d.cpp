@@ -29,7 +29,7 @@ constexpr double kRoadHalf = 20.0;    // half the roadway
 constexpr double kSidewalk = 10.0;
 constexpr double kLane = 6.0;
 constexpr double kParkOffset = 15.0;
-constexpr double kWalkOffset = kRoadHalf + 6.0;
+constexpr double kWalkOffset = kRoadHalf + 6.5;  // clear of the street lights at the kerb
 constexpr double kBlockEdge = kRoadHalf + kSidewalk;  // from the street centre line to the block
 constexpr int kTile = 8;
 
@@ -703,14 +703,14 @@ World3D::World3D(const cv::Mat& still, const Scene3DConfig& cfg) : cfg_(cfg), im
                     if (r.uniform() < 0.35) continue;
                     const double spacing = r.uniform(55, 80);
                     for (double s = r.uniform(8, 30); s < inner + 2 * kSidewalk - 8; s += spacing) {
-                        const double kerb = kRoadHalf + 1.3;
+                        const double wdt = r.uniform(1.0, 3.0), height = r.uniform(20, 60);
+                        const double kerb = kRoadHalf + 0.5 * wdt + 0.2;  // just off the roadway
                         const double along = -kSidewalk + s;
                         cv::Point2d q, out;  // out: towards the road
                         if (side == 0) q = {bi * kPitch + kerb, bv0 + along}, out = {-1, 0};
                         else if (side == 1) q = {(bi + 1) * kPitch - kerb, bv0 + along}, out = {1, 0};
                         else if (side == 2) q = {bu0 + along, bj * kPitch + kerb}, out = {0, -1};
                         else q = {bu0 + along, (bj + 1) * kPitch - kerb}, out = {0, 1};
-                        const double wdt = r.uniform(1.0, 2.4), height = r.uniform(20, 60);
                         const cv::Point2d c = W.fromGrid(q);
                         const int owner = addStructure(StructureInfo::Pole, height, c);
                         boxPrim(owner, Look::Pole, c, 0.5 * wdt, 0.5 * wdt, W.ga, 0, height, cv::Vec3f(105, 108, 112));

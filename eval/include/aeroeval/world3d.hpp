@@ -13,20 +13,22 @@
 //   trees      an ellipsoid crown on a thin trunk, 15-40 high, procedural
 //              noisy green, in front gardens and in parks;
 //   poles      street lights at the curbs: 1-3 wide, 20-60 high, a lamp head.
-// Nothing stands on the roadway or the sidewalks (tree crowns and lamp heads
-// may hang over them): vehicles drive on the lanes, parked ones stand at the
-// kerb, people walk on the sidewalks.
+// Nothing stands on the roadway, and on the sidewalks only the street lights,
+// at the kerb (tree crowns and lamp heads may hang over both): vehicles drive
+// on the lanes, parked ones stand at the kerb, people walk mid-sidewalk.
 //
 // Camera: pinhole, square pixels, focal length from the horizontal field of
 // view, principal point at the frame centre ((W-1)/2, (H-1)/2; pixel centres
 // at integer coordinates). Orientation: yaw = the ground direction the top of
 // the frame looks towards, pitch = angle of the optical axis from nadir,
 // roll about the optical axis. The intended path is smooth (per scene); the
-// true path adds shake_model.hpp series to yaw, pitch, roll and position.
+// true path adds shake_model.hpp series to position and, as small rotations
+// about the camera's own axes, pan, tilt and roll.
 //
 // Rendering: one ray per sample (2x2 per pixel, box filter), nearest hit
-// among the ground plane and the primitives, which are culled in screen
-// space (each primitive's projected bounding box lists it in 16x16 tiles).
+// among the ground plane and the primitives, which are culled against the
+// view frustum and in screen space (each primitive's projected bounding box
+// lists it in 8x8-pixel tiles, nearest first).
 // Ground and roof texture: trilinear lookups in a pyramid (level from the
 // ray's footprint), so the far field does not alias. Moving objects are
 // shaded on ground hits only (movers.hpp's shapes), so buildings and trees
