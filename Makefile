@@ -28,12 +28,12 @@ test: build
 # still fails the run. Left out, because they run code that other tests
 # already run under ASan, on other data, for figures (about 11 minutes of CPU
 # under ASan): five of the six whole-clip detection tests, the stopping-vehicles
-# clip, the two synth scenes and the detection-mode and large-mover comparisons
+# clip, the two synth scenes, the two depth scenes and the detection-mode and large-mover comparisons
 # (seed 1 runs the same detection path); and e2e (171 s: aerohost on a 400x300
 # clip, whose decode -> plugin -> encode loop the host tests run under ASan on
 # damaged, audio and odd-size inputs).
 SAN_REPORTS = $(CURDIR)/build-asan/sanitizer-reports
-SAN_SKIP = ^(Seeds/ShakyClip[.]DetectsAndTracksMovingObjects/seed[345678]|Scenes/SynthScene|StoppingVehicles[.]|DetectionModes[.]|CameraMotion[.]LargeMover|e2e)
+SAN_SKIP = ^(Seeds/ShakyClip[.]DetectsAndTracksMovingObjects/seed[345678]|Scenes/SynthScene|Scenes/DepthScene|StoppingVehicles[.]|DetectionModes[.]|CameraMotion[.]LargeMover|e2e)
 sanitize:
 	rm -rf $(SAN_REPORTS) && mkdir -p $(SAN_REPORTS)
 	@status=0; \

@@ -17,6 +17,7 @@ add_library(aerostab_core STATIC
   src/region_clustering.cpp
   src/kalman_tracker.cpp
   src/moving_objects.cpp
+  src/parallax.cpp
 )
 target_include_directories(aerostab_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(aerostab_core PUBLIC ${OpenCV_LIBS} Eigen3::Eigen)

@@ -7,6 +7,7 @@
 #include <algorithm>
 #include <stdexcept>
 #include <cstdio>
+#include <ostream>
 #include <set>
 
 #include <opencv2/imgproc.hpp>
@@ -27,6 +28,7 @@
 #include "aeroeval/detection.hpp"
 #include "aeroeval/movers.hpp"
 #include "aeroeval/synth.hpp"
+#include "aeroeval/world3d.hpp"
 #endif
 
 using namespace aerostab;
@@ -630,4 +632,65 @@ INSTANTIATE_TEST_SUITE_P(Scenes, SynthScene,
                              std::replace(n.begin(), n.end(), '-', '_');
                              return n + (i.param.large ? "_large" : "") + "_seed" + std::to_string(i.param.seed);
                          });
+#endif  // AEROSTAB_HAVE_EVAL
+
+#ifdef AEROSTAB_HAVE_EVAL
+// Scenes with depth (aeroeval world3d: a town of buildings, trees and poles
+// under an oblique camera) and nothing that moves: every reported track is a
+// false alarm on static structure. The static-world test (parallax.hpp) must
+// keep them out; without it the residual test calls the structure moving.
+namespace {
+
+int reported_tracks(const std::vector<cv::Mat>& frames, bool parallax) {
+    AnalysisParams ap;
+    ap.threads = 2;
+    ap.detect_objects = true;
+    ap.objects.parallax = parallax;
+    Analyzer a(ap, frames.front().size());
+    FrameAnalysis fa;
+    for (const cv::Mat& f : frames) {
+        a.push(f);
+        while (a.next(fa, false)) {
+        }
+    }
+    while (a.next(fa, true)) {
+    }
+    std::set<int> ids;
+    for (const auto& frame : a.finish_objects(static_cast<int64_t>(frames.size())))
+        for (const auto& o : frame) ids.insert(o.track_id);
+    return static_cast<int>(ids.size());
+}
+
+struct DepthCase {
+    const char* scene;
+    int max_tracks;  // with the static-world test
+};
+
+void PrintTo(const DepthCase& c, std::ostream* os) { *os << c.scene; }
+
+class DepthScene : public testing::TestWithParam<DepthCase> {};
+
+}  // namespace
+
+TEST_P(DepthScene, StaticStructureRaisesNoTracks) {
+    const DepthCase dc = GetParam();
+    aeroeval::Scene3DConfig cfg = aeroeval::scene3DPreset(dc.scene);
+    cfg.size = {400, 300};
+    cfg.frames = 60;
+    cfg.movers = aeroeval::MoverConfig{};  // nothing moves
+    const cv::Mat still = cv::imread(kSamples + "/aero1.jpg");
+    ASSERT_FALSE(still.empty());
+    const aeroeval::World3D world(still, cfg);
+    std::vector<cv::Mat> frames;
+    for (int k = 0; k < cfg.frames; ++k) frames.push_back(world.render(k).bgr);
+    const int with = reported_tracks(frames, true), without = reported_tracks(frames, false);
+    std::printf("[ figures  ] %s (400x300, %d frames, no movers): %d tracks with the static-world test, %d without\n",
+                dc.scene, cfg.frames, with, without);
+    // Measured: forward 0 / 40, orbit 4 / 45 (docs/moving_objects.md, "Scenes with depth").
+    EXPECT_LE(with, dc.max_tracks);
+    EXPECT_GE(without, 8 * std::max(with, 1));
+}
+
+INSTANTIATE_TEST_SUITE_P(Scenes, DepthScene, testing::Values(DepthCase{"forward", 1}, DepthCase{"orbit", 5}),
+                         [](const testing::TestParamInfo<DepthCase>& i) { return std::string(i.param.scene); });
 #endif  // AEROSTAB_HAVE_EVAL

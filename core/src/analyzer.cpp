@@ -5,6 +5,7 @@
 #include <cstdint>
 #include <stdexcept>
 
+#include <opencv2/calib3d.hpp>
 #include <opencv2/imgproc.hpp>
 
 #include "aerostab/matcher.hpp"
@@ -39,8 +40,14 @@ std::vector<std::pair<std::string, std::string>> AnalysisParams::describe() cons
 Analyzer::Analyzer(const AnalysisParams& params, cv::Size frame_size)
     : params_(params), frame_size_(frame_size) {
     if (frame_size.width < 1 || frame_size.height < 1) throw std::invalid_argument("frame size must be positive");
-    model_ = make_motion_model(params.model);
-    if (!model_) throw std::invalid_argument("unknown motion model '" + params.model + "'");
+    // "homography" and "auto" fit the paper's similarity for the camera path
+    // and register the background with a homography where it helps.
+    const bool plane = params.model == "homography" || params.model == "auto";
+    model_ = make_motion_model(plane ? "similarity" : params.model);
+    if (!model_) throw std::invalid_argument("unknown motion model '" + params.model + "' (similarity|translation|homography|auto)");
+    registration_ = params.model == "homography" ? Registration::Homography
+                    : params.model == "auto"     ? Registration::Auto
+                                                 : Registration::Similarity;
     analysis_size_ = frame_size;
     if (params.analysis_width > 0 && frame_size.width > params.analysis_width) {
         const double f = double(params.analysis_width) / frame_size.width;
@@ -175,6 +182,52 @@ double thumb_correlation(const cv::Mat& a, const cv::Mat& b) {
 
 }  // namespace
 
+Analyzer::PlaneFit Analyzer::plane_fit(const std::vector<cv::Point2d>& src, const std::vector<cv::Point2d>& dst,
+                                       const std::vector<uint8_t>& allowed, double threshold, int similarity_inliers,
+                                       const std::vector<uint8_t>* leave_out) const {
+    PlaneFit out;
+    std::vector<cv::Point2f> s, d;
+    for (size_t i = 0; i < src.size(); ++i)
+        if (allowed[i] && !(leave_out && (*leave_out)[i])) {
+            s.emplace_back(static_cast<float>(src[i].x), static_cast<float>(src[i].y));
+            d.emplace_back(static_cast<float>(dst[i].x), static_cast<float>(dst[i].y));
+        }
+    if (s.size() < 12) return out;
+    // RANSAC with the similarity's chi-square threshold (OpenCV seeds its
+    // sampler the same way on every call: the same matches give the same fit).
+    cv::Mat mask;
+    const cv::Mat H = cv::findHomography(s, d, cv::RANSAC, threshold, mask, 500, 0.995);
+    if (H.empty()) return out;
+    cv::Matx33d h;
+    H.convertTo(cv::Mat(3, 3, CV_64F, h.val), CV_64F);
+    if (!(std::fabs(h(2, 2)) > 1e-12)) return out;
+    h *= 1.0 / h(2, 2);
+    // A homography that bends far from the similarity inside the frame is a
+    // degenerate fit, not a view.
+    if (std::fabs(h(2, 0)) * analysis_size_.width > 0.3 || std::fabs(h(2, 1)) * analysis_size_.height > 0.3) return out;
+    out.H = h;
+    out.inliers.assign(src.size(), 0);
+    int n = 0;
+    const double t2 = threshold * threshold;
+    for (size_t i = 0; i < src.size(); ++i) {
+        if (!allowed[i]) continue;
+        const double w = h(2, 0) * src[i].x + h(2, 1) * src[i].y + h(2, 2);
+        const double ex = (h(0, 0) * src[i].x + h(0, 1) * src[i].y + h(0, 2)) / w - dst[i].x;
+        const double ey = (h(1, 0) * src[i].x + h(1, 1) * src[i].y + h(1, 2)) / w - dst[i].y;
+        out.inliers[i] = ex * ex + ey * ey < t2;
+        n += out.inliers[i];
+    }
+    out.count = n;
+    // "auto": the homography only where the similarity leaves structured
+    // residuals, i.e. where it explains clearly more of the matches (an
+    // oblique view's perspective). Measured alternative, not kept: also where
+    // the similarity's median residual on the common inliers is 1.3x the
+    // homography's (real oblique flight: 0.6 -> 8 boxes per frame).
+    out.use = registration_ == Registration::Homography ||
+              n >= similarity_inliers + std::max(8.0, 0.08 * similarity_inliers);
+    return out;
+}
+
 FrameAnalysis Analyzer::estimate(int64_t index, Features cur, const cv::Mat& gray, const cv::Mat& thumb) {
     FrameAnalysis r;
     r.record.index = index;
@@ -185,7 +238,7 @@ FrameAnalysis Analyzer::estimate(int64_t index, Features cur, const cv::Mat& gra
     if (index == 0) {
         r.record.flags = kFlagFirst;
         r.record.confidence = 1.0;
-        if (objects_) r.tracks = objects_->process(index, {}, cur, gray, Similarity(), false, {}).tracks;
+        if (objects_) r.tracks = objects_->process(index, {}, cur, gray, cv::Matx33d::eye(), false, {}).tracks;
         if (!blank) {
             ref_ = cur;
             ref_thumb_ = thumb;
@@ -274,10 +327,22 @@ FrameAnalysis Analyzer::estimate(int64_t index, Features cur, const cv::Mat& gra
         r.residuals = fit.residuals;
         inlier_count = fit.inlier_count;
     }
+    // The background's registration for the detector: the similarity, or
+    // the ground's homography (plane_fit).
+    auto to_pixels = [&](const cv::Matx33d& c) {
+        const cv::Matx33d T(1, 0, ca.x, 0, 1, ca.y, 0, 0, 1), Ti(1, 0, -ca.x, 0, 1, -ca.y, 0, 0, 1);
+        return T * c * Ti;
+    };
+    auto sim3 = [](const Similarity& q) { return cv::Matx33d(q.a, -q.b, q.tx, q.b, q.a, q.ty, 0, 0, 1); };
+    PlaneFit plane;
+    if (objects_ && fit.ok && registration_ != Registration::Similarity)
+        plane = plane_fit(src, dst, usable, std::sqrt(t2), inlier_count, nullptr);
+    auto registration = [&]() { return to_pixels(plane.use ? plane.H : sim3(m)); };
+    auto detector_inliers = [&]() -> const std::vector<uint8_t>& { return plane.use ? plane.inliers : r.inliers; };
     if (integrate && fit.ok) {
         // Moving candidates under this motion leave the fit; re-fit the rest.
         for (int round = 0; round < 2; ++round) {
-            const std::vector<uint8_t> cand = objects_->candidates(r.matches, cur, m, r.inliers);
+            const std::vector<uint8_t> cand = objects_->candidates(r.matches, cur, registration(), detector_inliers());
             std::vector<uint8_t> mask(n, 0), allowed(n, 0);
             size_t k = 0, changed = 0;
             for (size_t i = 0; i < n; ++i) {
@@ -292,6 +357,7 @@ FrameAnalysis Analyzer::estimate(int64_t index, Features cur, const cv::Mat& gra
             if (!model_->fit_least_squares(src, dst, mask, refined)) break;
             m = refined;
             inlier_count = evaluate(m, allowed);
+            if (plane.use) plane = plane_fit(src, dst, allowed, std::sqrt(t2), inlier_count, &cand);
         }
     }
     r.record.inliers = inlier_count;
@@ -318,8 +384,11 @@ FrameAnalysis Analyzer::estimate(int64_t index, Features cur, const cv::Mat& gra
     }
     if (objects_) {
         // Bridged matches start from an older frame: the detector's chains restart.
-        FrameDetections fd = bridged ? objects_->process(index, {}, cur, gray, Similarity(), false, {})
-                                     : objects_->process(index, r.matches, cur, gray, m, good, r.inliers);
+        FrameDetections fd = bridged ? objects_->process(index, {}, cur, gray, cv::Matx33d::eye(), false, {})
+                                     : objects_->process(index, r.matches, cur, gray, registration(), good,
+                                                         detector_inliers());
+        r.homography = plane.use;
+        r.parallax = fd.parallax;
         r.moving = std::move(fd.candidate);
         r.thresholds = std::move(fd.thresholds);
         for (const auto& d : fd.detections) r.detections.push_back(scale_box(d.box, fx, fy));

@@ -20,7 +20,8 @@ double box_iou(const cv::Rect2d& a, const cv::Rect2d& b) {
 namespace {
 
 cv::Point2d apply(const cv::Matx33d& m, cv::Point2d p) {
-    return {m(0, 0) * p.x + m(0, 1) * p.y + m(0, 2), m(1, 0) * p.x + m(1, 1) * p.y + m(1, 2)};
+    const double w = m(2, 0) * p.x + m(2, 1) * p.y + m(2, 2);
+    return {(m(0, 0) * p.x + m(0, 1) * p.y + m(0, 2)) / w, (m(1, 0) * p.x + m(1, 1) * p.y + m(1, 2)) / w};
 }
 
 cv::Rect2d grow(const cv::Rect2d& b, double m) { return {b.x - m, b.y - m, b.width + 2 * m, b.height + 2 * m}; }
@@ -42,18 +43,11 @@ cv::Rect2d MultiTracker::box_of(const Track& t) const {
     return {t.x(0) - 0.5 * w, t.x(1) - 0.5 * h, w, h};
 }
 
-void MultiTracker::predict(int64_t frame, const cv::Matx23d& m, bool motion_known) {
+void MultiTracker::predict(int64_t frame, const cv::Matx33d& m, bool motion_known) {
     frame_ = frame;
     // Camera: pixel coordinates with the pixel-centre convention; boxes use
     // the edge convention (centre of pixel i at i + 0.5).
-    Eigen::Matrix2d L = Eigen::Matrix2d::Identity();
-    Eigen::Vector2d t(0, 0);
-    if (motion_known) {
-        L << m(0, 0), m(0, 1), m(1, 0), m(1, 1);
-        t << m(0, 2), m(1, 2);
-        const cv::Matx33d m3(m(0, 0), m(0, 1), m(0, 2), m(1, 0), m(1, 1), m(1, 2), 0, 0, 1);
-        ground_from_cur_ = ground_from_cur_ * m3.inv();
-    }
+    if (motion_known) ground_from_cur_ = ground_from_cur_ * m.inv();
     if (first_frame_ < 0) first_frame_ = frame;
     const int64_t slot = frame - first_frame_;
     if (slot >= 0) {
@@ -61,12 +55,6 @@ void MultiTracker::predict(int64_t frame, const cv::Matx23d& m, bool motion_know
             ground_from_frame_.resize(static_cast<size_t>(slot) + 1, ground_from_cur_);
         ground_from_frame_[static_cast<size_t>(slot)] = ground_from_cur_;
     }
-    const double s = std::sqrt(std::abs(L.determinant()));
-    Mat6 T = Mat6::Zero();
-    T.block<2, 2>(0, 0) = L;
-    T.block<2, 2>(2, 2) = L;
-    T(4, 4) = s;
-    T(5, 5) = s;
     Mat6 F = Mat6::Identity();
     F(0, 2) = F(1, 3) = 1.0;
     const double q = p_.accel * p_.accel;
@@ -78,10 +66,25 @@ void MultiTracker::predict(int64_t frame, const cv::Matx23d& m, bool motion_know
     }
     Q(4, 4) = Q(5, 5) = p_.size_sigma * p_.size_sigma;
     for (Track& tr : live_) {
-        Eigen::Vector2d c(tr.x(0) - 0.5, tr.x(1) - 0.5);
-        c = L * c + t;
-        tr.x(0) = c(0) + 0.5;
-        tr.x(1) = c(1) + 0.5;
+        // The camera's map near the track (its Jacobian there: a homography
+        // of an oblique view scales and turns each part of the frame differently).
+        Eigen::Matrix2d L = Eigen::Matrix2d::Identity();
+        const cv::Point2d c0(tr.x(0) - 0.5, tr.x(1) - 0.5);
+        cv::Point2d c1 = c0;
+        if (motion_known) {
+            c1 = apply(m, c0);
+            const double w = m(2, 0) * c0.x + m(2, 1) * c0.y + m(2, 2);
+            for (int r = 0; r < 2; ++r)
+                for (int k = 0; k < 2; ++k) L(r, k) = (m(r, k) - (r == 0 ? c1.x : c1.y) * m(2, k)) / w;
+        }
+        const double s = std::sqrt(std::abs(L.determinant()));
+        Mat6 T = Mat6::Zero();
+        T.block<2, 2>(0, 0) = L;
+        T.block<2, 2>(2, 2) = L;
+        T(4, 4) = s;
+        T(5, 5) = s;
+        tr.x(0) = c1.x + 0.5;
+        tr.x(1) = c1.y + 0.5;
         tr.x.segment<2>(2) = L * tr.x.segment<2>(2);
         tr.x(4) *= s;
         tr.x(5) *= s;

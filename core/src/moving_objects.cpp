@@ -8,6 +8,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include "aerostab/motion_model.hpp"
+#include "aerostab/parallax.hpp"
 #include "aerostab/ransac.hpp"
 
 namespace aerostab {
@@ -20,8 +21,9 @@ std::string dtext(double v) {
     return b;
 }
 
-cv::Point2d apply(const cv::Matx23d& A, cv::Point2d p) {
-    return {A(0, 0) * p.x + A(0, 1) * p.y + A(0, 2), A(1, 0) * p.x + A(1, 1) * p.y + A(1, 2)};
+cv::Point2d apply(const cv::Matx33d& H, cv::Point2d p) {
+    const double w = H(2, 0) * p.x + H(2, 1) * p.y + H(2, 2);
+    return {(H(0, 0) * p.x + H(0, 1) * p.y + H(0, 2)) / w, (H(1, 0) * p.x + H(1, 1) * p.y + H(1, 2)) / w};
 }
 
 // Median of v (v is reordered).
@@ -96,6 +98,8 @@ std::vector<std::pair<std::string, std::string>> MovingObjectParams::describe() 
             {"obj_scan", scan ? "1" : "0"},
             {"obj_scan_lag", std::to_string(scan_lag)},
             {"obj_scan_edge", dtext(scan_edge)},
+            {"obj_parallax", parallax ? "1" : "0"},
+            {"obj_scan_parallax", dtext(scan_parallax)},
             {"obj_confirm_scan", std::to_string(tracker.confirm_hits_scan)},
             {"obj_backfill", std::to_string(tracker.backfill)},
             {"obj_exclude", exclude_moving ? "1" : "0"},
@@ -140,8 +144,73 @@ std::vector<uint8_t> MovingObjectDetector::exclusion(const Correspondences& m) c
     return out;
 }
 
+bool MovingObjectDetector::static_world_test(const Correspondences& m, const std::vector<cv::Point2d>& e,
+                                             const std::vector<int>& windows, const std::vector<uint8_t>& inliers,
+                                             Scored& s, std::vector<double>& test, std::vector<uint8_t>& skip) const {
+    const size_t n = m.cur.size(), nw = windows.size();
+    std::vector<EpipoleFit> fits(nw);
+    std::vector<cv::Point2d> warped, now;
+    for (size_t w = 0; w < nw; ++w) {
+        warped.clear(), now.clear();
+        for (size_t i = 0; i < n; ++i) {
+            if (std::isnan(e[i * nw + w].x)) continue;
+            now.push_back(m.cur[i]);
+            warped.push_back(m.cur[i] - e[i * nw + w]);
+        }
+        if (static_cast<int>(now.size()) >= p_.min_stat_samples)
+            fits[w] = fit_epipole(warped, now, {}, size_, p_.epipole);
+    }
+    // A window too short to show the parallax takes the epipole of the
+    // nearest longer one (the camera's heading changes little in W
+    // frames). A window whose large residuals no epipole explains (the
+    // heading turned, or the registration drifted over it) is not
+    // trusted in a scene that shows parallax elsewhere: it is not tested.
+    const bool any_ok = std::any_of(fits.begin(), fits.end(), [](const EpipoleFit& f) { return f.ok; });
+    for (size_t w = nw; w-- > 0;) {
+        const EpipoleFit* f = &fits[w];
+        if (any_ok && f->tried && !f->ok) {
+            s.parallax[w] = 1;
+            skip[w] = 1;
+            continue;
+        }
+        for (size_t u = w + 1; u < nw && !f->ok; ++u) f = &fits[u];
+        for (size_t u = w; u-- > 0 && !f->ok;) f = &fits[u];
+        if (!f->ok) continue;
+        s.parallax[w] = 1;
+        std::vector<ParallaxSplit> split(n);
+        int above = 0, below = 0;
+        for (size_t i = 0; i < n; ++i) {
+            const cv::Point2d v = e[i * nw + w];
+            if (std::isnan(v.x)) continue;
+            split[i] = split_residual(f->e, m.cur[i] - v, m.cur[i]);
+            if (i < inliers.size() && inliers[i] && std::fabs(split[i].along) > p_.epipole.min_residual)
+                (split[i].along > 0 ? above : below)++;
+        }
+        // Structure stands on the ground: when (nearly) all of the
+        // background's parallax has one sign, the ground is the reference
+        // plane, and parallax of the other sign (a point "below the
+        // ground") is motion along the epipolar line: a vehicle driving
+        // along the flight direction.
+        const int sign = above + below >= p_.min_stat_samples
+                             ? (above >= p_.parallax_sign_share * (above + below)   ? 1
+                                : below >= p_.parallax_sign_share * (above + below) ? -1
+                                                                                      : 0)
+                             : 0;
+        for (size_t i = 0; i < n; ++i) {
+            if (std::isnan(e[i * nw + w].x)) continue;
+            const ParallaxSplit& sp = split[i];
+            // The epipole's direction error grows with the parallax itself.
+            double t = std::max(0.0, sp.across - p_.epipole.angle_tolerance * std::fabs(sp.along));
+            if (sign != 0 && sign * sp.along < 0) t = std::max(t, std::hypot(sp.along, sp.across));
+            test[i * nw + w] = t;
+            s.along_rate[i] = std::max(s.along_rate[i], std::fabs(sp.along) / windows[w]);
+        }
+    }
+    return any_ok;
+}
+
 MovingObjectDetector::Scored MovingObjectDetector::score(const Correspondences& m, const Features& cur,
-                                                         const cv::Matx23d& A, const std::vector<uint8_t>& inliers) const {
+                                                         const cv::Matx33d& A, const std::vector<uint8_t>& inliers) const {
     const size_t n = m.prev.size();
     // Localisation noise grows with the keypoint's scale: residuals are
     // compared in units of g = max(1, sqrt(size / noise_size_ref)).
@@ -180,13 +249,23 @@ MovingObjectDetector::Scored MovingObjectDetector::score(const Correspondences& 
     s.steady.assign(n, 0);
     s.velocity_sigma.assign(n, 0.0);
     s.thresholds.assign(nw, 0.0);
+    s.parallax.assign(nw, 0);
+    s.along_rate.assign(n, 0.0);
+    // What the test measures: the whole residual, or (parallax.hpp) where a
+    // common epipole explains the residuals of the scene, only their part
+    // across the epipolar lines: structure above the ground moves along them.
+    std::vector<double> test(n * nw, nan);
+    for (size_t i = 0; i < n * nw; ++i)
+        if (!std::isnan(e[i].x)) test[i] = std::hypot(e[i].x, e[i].y);
+    std::vector<uint8_t> skip(nw, 0);
+    const bool depth = p_.parallax && p_.rule != "mean" && static_world_test(m, e, windows, inliers, s, test, skip);
     std::vector<double> mags;
     for (size_t w = 0; w < nw; ++w) {
         mags.clear();
         for (size_t i = 0; i < n; ++i) {
-            const cv::Point2d v = e[i * nw + w];
-            if (std::isnan(v.x)) continue;
-            if (p_.rule == "mean" || (i < inliers.size() && inliers[i])) mags.push_back(std::hypot(v.x, v.y) / g[i]);
+            const double t = test[i * nw + w];
+            if (std::isnan(t)) continue;
+            if (p_.rule == "mean" || (i < inliers.size() && inliers[i])) mags.push_back(t / g[i]);
         }
         if (p_.rule == "mean") {
             if (mags.empty()) continue;
@@ -194,7 +273,7 @@ MovingObjectDetector::Scored MovingObjectDetector::score(const Correspondences& 
             for (double x : mags) sum += x;
             s.thresholds[w] = sum / mags.size();
         } else {
-            if (static_cast<int>(mags.size()) < p_.min_stat_samples) continue;
+            if (static_cast<int>(mags.size()) < p_.min_stat_samples || skip[w]) continue;
             s.thresholds[w] = std::max(p_.min_residual, robust_level(mags, p_.robust_k));
         }
     }
@@ -203,12 +282,20 @@ MovingObjectDetector::Scored MovingObjectDetector::score(const Correspondences& 
     // newer half (e_j) and the older half (e_2j - e_j) agree within the noise
     // (2 T_j) plus consistency_ratio of their size. A mismatch somewhere in
     // the chain is a jump in one half and fails this test.
+    // In a frame that shows parallax, occlusion edges (a roof corner over the
+    // ground) and repeated structure make keypoints that jump: there a
+    // keypoint must have been followed for parallax_min_chain frames and be
+    // steady over all of them. (Not in frames whose large residuals nothing
+    // explains: in a flat scene those are its movers.)
+    const bool strict = depth;
     for (size_t i = 0; i < n; ++i) {
         bool steady = true;
+        int seen = 0;
         for (size_t w = 0; w < nw && steady; ++w) {
             const cv::Point2d v = e[i * nw + w];
             if (std::isnan(v.x)) break;
             const int l = windows[w];
+            seen = l;
             if (w > 0 && p_.rule != "mean") {
                 // e at half of this window (windows are 1, 2, 4, ..., then W).
                 size_t h = 0;
@@ -226,16 +313,17 @@ MovingObjectDetector::Scored MovingObjectDetector::score(const Correspondences& 
             s.steady[i] = l;
             s.velocity[i] = v * (1.0 / l);  // the longest steady window wins
             s.velocity_sigma[i] = g[i] * s.thresholds[w] / l;
-            s.score[i] = std::max(s.score[i], mag / (g[i] * s.thresholds[w]));
+            s.score[i] = std::max(s.score[i], test[i * nw + w] / (g[i] * s.thresholds[w]));
         }
+        if (strict && (!steady || seen < p_.parallax_min_chain)) s.score[i] = 0.0;
         s.flag[i] = s.score[i] > 1.0;
     }
     return s;
 }
 
 std::vector<uint8_t> MovingObjectDetector::candidates(const Correspondences& m, const Features& cur,
-                                                      const Similarity& motion, const std::vector<uint8_t>& inliers) const {
-    return score(m, cur, pixel(motion), inliers).flag;
+                                                      const cv::Matx33d& registration, const std::vector<uint8_t>& inliers) const {
+    return score(m, cur, registration, inliers).flag;
 }
 
 bool MovingObjectDetector::diff_box(const cv::Rect2d& seed, double speed, const std::vector<cv::Rect2d>& others,
@@ -345,18 +433,25 @@ bool MovingObjectDetector::diff_box(const cv::Rect2d& seed, double speed, const 
 
 void MovingObjectDetector::warp_reference(int l, const cv::Rect& clipped, cv::Mat& ref, cv::Mat& valid) const {
     // Reference l frames back, warped into this window; invalid outside its frame.
-    Similarity g = history_[1].to_next;
-    for (int j = 2; j <= l; ++j) g = g.after(history_[j].to_next);
-    const cv::Matx23d inv = pixel(g.inverse());
+    cv::Matx33d g = history_[1].to_next;
+    for (int j = 2; j <= l; ++j) g = g * history_[j].to_next;
     // dst window pixel (u, v) -> frame pixel (u + ox, v + oy) -> reference pixel.
-    cv::Matx23d M = inv;
-    M(0, 2) += inv(0, 0) * clipped.x + inv(0, 1) * clipped.y;
-    M(1, 2) += inv(1, 0) * clipped.x + inv(1, 1) * clipped.y;
-    cv::warpAffine(history_[l].gray, ref, M, clipped.size(), cv::INTER_LINEAR | cv::WARP_INVERSE_MAP,
-                   cv::BORDER_REPLICATE);
+    const cv::Matx33d M = g.inv() * cv::Matx33d(1, 0, clipped.x, 0, 1, clipped.y, 0, 0, 1);
+    const bool affine = std::fabs(M(2, 0)) < 1e-12 && std::fabs(M(2, 1)) < 1e-12;
     const cv::Mat ones(history_[l].gray.size(), CV_8U, cv::Scalar(255));
-    cv::warpAffine(ones, valid, M, clipped.size(), cv::INTER_NEAREST | cv::WARP_INVERSE_MAP, cv::BORDER_CONSTANT,
-                   cv::Scalar(0));
+    if (affine) {  // the similarity case: the cheaper warp, same result
+        const cv::Matx23d M2(M(0, 0) / M(2, 2), M(0, 1) / M(2, 2), M(0, 2) / M(2, 2), M(1, 0) / M(2, 2),
+                             M(1, 1) / M(2, 2), M(1, 2) / M(2, 2));
+        cv::warpAffine(history_[l].gray, ref, M2, clipped.size(), cv::INTER_LINEAR | cv::WARP_INVERSE_MAP,
+                       cv::BORDER_REPLICATE);
+        cv::warpAffine(ones, valid, M2, clipped.size(), cv::INTER_NEAREST | cv::WARP_INVERSE_MAP, cv::BORDER_CONSTANT,
+                       cv::Scalar(0));
+    } else {
+        cv::warpPerspective(history_[l].gray, ref, M, clipped.size(), cv::INTER_LINEAR | cv::WARP_INVERSE_MAP,
+                            cv::BORDER_REPLICATE);
+        cv::warpPerspective(ones, valid, M, clipped.size(), cv::INTER_NEAREST | cv::WARP_INVERSE_MAP,
+                            cv::BORDER_CONSTANT, cv::Scalar(0));
+    }
 }
 
 void MovingObjectDetector::scan_frame(const std::vector<cv::Rect2d>& taken, std::vector<ObjectDetection>& out) const {
@@ -422,7 +517,7 @@ void MovingObjectDetector::scan_frame(const std::vector<cv::Rect2d>& taken, std:
 }
 
 FrameDetections MovingObjectDetector::process(int64_t index, const Correspondences& m, const Features& cur,
-                                              const cv::Mat& gray, const Similarity& motion, bool motion_ok,
+                                              const cv::Mat& gray, const cv::Matx33d& motion, bool motion_ok,
                                               const std::vector<uint8_t>& inliers) {
     FrameDetections out;
     out.candidate.assign(m.prev.size(), 0);
@@ -438,17 +533,18 @@ FrameDetections MovingObjectDetector::process(int64_t index, const Correspondenc
 
     std::vector<Chain> next_chains(cur.keypoints.size());
     if (!motion_ok) {
-        tracker_.predict(index, cv::Matx23d(1, 0, 0, 0, 1, 0), false);
+        tracker_.predict(index, cv::Matx33d::eye(), false);
         tracker_.update({});
         out.tracks = tracker_.tracks();
         chains_ = std::move(next_chains);
         memory_.clear();
         return out;
     }
-    const cv::Matx23d A = pixel(motion);
+    const cv::Matx33d& A = motion;
     Scored sc = score(m, cur, A, inliers);
     out.candidate = sc.flag;
     out.thresholds = sc.thresholds;
+    out.parallax = std::find(sc.parallax.begin(), sc.parallax.end(), 1) != sc.parallax.end();
 
     // Regions.
     std::vector<CandidatePoint> pts;
@@ -588,6 +684,13 @@ FrameDetections MovingObjectDetector::process(int64_t index, const Correspondenc
                 const cv::Point2d back = t.velocity * (-2.0 * p_.scan_lag);
                 taken.push_back(unite(t.box, cv::Rect2d(t.box.x + back.x, t.box.y + back.y, t.box.width, t.box.height)));
             }
+        // Static structure whose parallax shows in the scan's frame difference.
+        const double reach = 2.0 * p_.scan_lag;
+        for (size_t i = 0; i < m.cur.size(); ++i)
+            if (!sc.flag[i] && sc.along_rate[i] * reach > p_.scan_parallax) {
+                const double h = std::max(4.0, 0.5 * sc.along_rate[i] * reach);
+                taken.emplace_back(m.cur[i].x + 0.5 - h, m.cur[i].y + 0.5 - h, 2 * h, 2 * h);
+            }
         scan_frame(taken, dets);
     }
     std::vector<TrackDetection> tdets;
@@ -701,7 +804,7 @@ void StabilizedObjectDetector::push(const cv::Mat& frame, int64_t index) {
             inliers = fit.inliers;
         }
     }
-    s.last_tracks = s.objects.process(index, m, f, small, motion, ok, inliers).tracks;
+    s.last_tracks = s.objects.process(index, m, f, small, s.objects.pixel(motion), ok, inliers).tracks;
     s.prev = std::move(f);
     s.last = index;
 }

@@ -24,7 +24,10 @@ const aerostab_param_info kParams[] = {
     {"match_radius", AEROSTAB_PARAM_DOUBLE, "0.1", 0.0, 1.0, nullptr,
      "guided matching: search radius (fraction of the analysis width) around where the last motion predicts each "
      "keypoint; 0 = compare every keypoint with every keypoint"},
-    {"model", AEROSTAB_PARAM_ENUM, "similarity", 0, 0, "similarity|translation", "global motion model"},
+    {"model", AEROSTAB_PARAM_ENUM, "auto", 0, 0, "auto|similarity|homography|translation",
+     "global motion model: the camera path is the paper's similarity (or a translation); homography also registers "
+     "the ground with a homography for moving-object detection (oblique views), auto does so in the frames where "
+     "the similarity leaves structured residuals"},
     {"ransac_alpha", AEROSTAB_PARAM_DOUBLE, "0.95", 0.5, 0.9999, nullptr,
      "chi-square confidence of the RANSAC inlier test"},
     {"ransac_sigma", AEROSTAB_PARAM_DOUBLE, "1", 0.05, 20, nullptr,
@@ -107,6 +110,11 @@ const aerostab_param_info kParams[] = {
      "scan: D = min(|I_k - I_k-L|, |I_k - I_k-2L|), L frames (at most detect_diff_lag)"},
     {"detect_scan_edge", AEROSTAB_PARAM_DOUBLE, "0.35", 0, 100, nullptr,
      "scan: threshold grows by this times the gradient magnitude (registration error at edges)"},
+    {"detect_parallax", AEROSTAB_PARAM_BOOL, "1", 0, 0, nullptr,
+     "static-world test: where the scene shows parallax (a common epipole), only motion across the epipolar lines "
+     "makes a keypoint moving (buildings, trees and poles move along them)"},
+    {"detect_scan_parallax", AEROSTAB_PARAM_DOUBLE, "1", 0, 1000, nullptr,
+     "scan: no blobs near static keypoints whose parallax over 2 x detect_scan_lag frames exceeds this (px)"},
     {"detect_fragment_gap", AEROSTAB_PARAM_DOUBLE, "1", 0, 100, nullptr,
      "regions moving closely alike merge across up to this x the larger one's side (fragments of a large object)"},
     {"detect_fragment_max", AEROSTAB_PARAM_DOUBLE, "48", 0, 10000, nullptr,
@@ -309,6 +317,8 @@ MovingObjectParams object_params(const std::map<std::string, std::string>& v) {
     o.scan = v.at("detect_scan") == "1";
     o.scan_lag = integer(v, "detect_scan_lag");
     o.scan_edge = num(v, "detect_scan_edge");
+    o.parallax = v.at("detect_parallax") == "1";
+    o.scan_parallax = num(v, "detect_scan_parallax");
     o.fragment_gap_ratio = num(v, "detect_fragment_gap");
     o.fragment_gap_max = num(v, "detect_fragment_max");
     o.tracker.confirm_hits_scan = integer(v, "track_confirm_scan");

@@ -33,7 +33,12 @@ struct AnalysisParams {
     // keypoint against every keypoint. Falls back to the full search when the
     // guided one finds too few matches.
     double match_radius = 0.1;
-    std::string model = "similarity";
+    // Camera path: the paper's similarity ("similarity", or "translation").
+    // "homography": the similarity for the path, and the ground's homography
+    // (RANSAC) to register the background for moving-object detection (oblique
+    // views); "auto": the homography in the frames where it explains clearly
+    // more matches than the similarity (structured residuals), else the similarity.
+    std::string model = "auto";
     RansacParams ransac;
     // Motions beyond these are implausible between consecutive frames and are flagged as failed.
     double max_scale_change = 0.2;   // |S - 1|
@@ -76,6 +81,8 @@ struct FrameAnalysis {
     std::vector<double> thresholds;  // T_l of the residual windows l = 1, 2, 4, ... (analysis px; 0 = not tested)
     std::vector<cv::Rect2d> detections;
     std::vector<TrackView> tracks;  // analysis pixels
+    bool homography = false;  // the detector registered the background with a homography
+    bool parallax = false;    // the static-world test ran across epipolar lines
 };
 
 // Frames go in with push(), in order; analyses come out of next(), in the
@@ -117,6 +124,17 @@ private:
         bool claimed = false, done = false;
         std::exception_ptr error;
     };
+    enum class Registration { Similarity, Homography, Auto };
+    struct PlaneFit {
+        bool use = false;
+        cv::Matx33d H = cv::Matx33d::eye();  // centred analysis coordinates
+        std::vector<uint8_t> inliers;
+        int count = 0;
+    };
+    // The ground's homography over the allowed matches (less `leave_out`).
+    PlaneFit plane_fit(const std::vector<cv::Point2d>& src, const std::vector<cv::Point2d>& dst,
+                       const std::vector<uint8_t>& allowed, double threshold, int similarity_inliers,
+                       const std::vector<uint8_t>* leave_out) const;
     void worker(FeatureDetector& detector);  // owns its detector: detectors are not thread-safe
     FrameAnalysis estimate(int64_t index, Features cur, const cv::Mat& gray, const cv::Mat& thumb);
 
@@ -124,6 +142,7 @@ private:
     cv::Size frame_size_, analysis_size_;
     std::vector<std::unique_ptr<FeatureDetector>> detectors_;  // one per worker: not shared across threads
     std::unique_ptr<MotionModel> model_;
+    Registration registration_ = Registration::Similarity;
     Features prev_;
     cv::Mat prev_thumb_;
     Similarity last_motion_;  // the last good motion (centred analysis px): guided matching's prediction

@@ -145,9 +145,13 @@ public:
     explicit MultiTracker(const TrackerParams& p);
 
     // Start of `frame`: carry every track by the camera motion (analysis
-    // pixel affine, previous frame -> this one), then predict one frame.
-    // Without a known motion (first frame, failed estimate) the tracks stay put.
-    void predict(int64_t frame, const cv::Matx23d& prev_to_cur, bool motion_known);
+    // pixels, a similarity or a homography, previous frame -> this one), then
+    // predict one frame. Without a known motion (first frame, failed
+    // estimate) the tracks stay put.
+    void predict(int64_t frame, const cv::Matx33d& prev_to_cur, bool motion_known);
+    void predict(int64_t frame, const cv::Matx23d& a, bool motion_known) {
+        predict(frame, cv::Matx33d(a(0, 0), a(0, 1), a(0, 2), a(1, 0), a(1, 1), a(1, 2), 0, 0, 1), motion_known);
+    }
     // Associate, correct, start and end tracks for the frame given to predict().
     void update(const std::vector<TrackDetection>& detections);
     // Tracks in the current frame (predicted before update(), corrected after).

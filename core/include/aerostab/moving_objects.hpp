@@ -75,6 +75,7 @@
 #include "aerostab/feature_detector.hpp"
 #include "aerostab/kalman_tracker.hpp"
 #include "aerostab/matcher.hpp"
+#include "aerostab/parallax.hpp"
 #include "aerostab/region_clustering.hpp"
 #include "aerostab/similarity.hpp"
 
@@ -128,6 +129,16 @@ struct MovingObjectParams {
     bool exclude_moving = true;
     double memory_margin = 3.0;    // analysis px
     double min_background_share = 0.3;
+    // Static-world test (parallax.hpp): where a common epipole explains the
+    // background's residuals, a keypoint is a candidate only for the part of
+    // its residual across its epipolar line; and the scan leaves out blobs
+    // near keypoints whose parallax over 2 x scan_lag frames exceeds
+    // scan_parallax (px), where the frame difference shows structure.
+    bool parallax = true;
+    EpipoleParams epipole;
+    double scan_parallax = 1.0;
+    double parallax_sign_share = 0.9;  // one sign of the background's parallax this common makes the other motion
+    int parallax_min_chain = 4;  // frames a keypoint is followed before it can be moving, with depth
     TrackerParams tracker;
 
     std::vector<std::pair<std::string, std::string>> describe() const;
@@ -151,6 +162,7 @@ struct ObjectDetection {
 struct FrameDetections {
     std::vector<uint8_t> candidate;          // per match
     std::vector<double> thresholds;          // T_l of the windows tested (l = 1, 2, 4, ...); 0 = skipped
+    bool parallax = false;                   // the static-world test ran on the across part (some window)
     std::vector<ObjectDetection> detections; // what went to the tracker
     std::vector<TrackView> tracks;           // after the update
 };
@@ -162,15 +174,18 @@ public:
     // Matches to leave out of frame k's camera estimate (1 = leave out): the
     // previous keypoint was moving, or sits in a remembered object region.
     std::vector<uint8_t> exclusion(const Correspondences& m) const;
-    // Candidate flags of the matches under a motion (prev -> cur, centred
-    // analysis coordinates), without changing any state.
-    std::vector<uint8_t> candidates(const Correspondences& m, const Features& cur, const Similarity& motion,
+    // Candidate flags of the matches under a registration of the background
+    // (prev -> cur, analysis pixel coordinates), without changing any state.
+    std::vector<uint8_t> candidates(const Correspondences& m, const Features& cur, const cv::Matx33d& registration,
                                     const std::vector<uint8_t>& inliers) const;
     // Frame k, in order: cur = its features, gray = its analysis-resolution
-    // grey image; motion_ok = false for the first frame or a failed estimate
-    // (chains and frame history restart there).
+    // grey image; registration = prev -> cur of the background (a similarity
+    // or, for oblique views, the ground's homography; analysis pixel
+    // coordinates); motion_ok = false for the first frame or a failed
+    // estimate (chains and frame history restart there).
     FrameDetections process(int64_t index, const Correspondences& m, const Features& cur, const cv::Mat& gray,
-                            const Similarity& motion, bool motion_ok, const std::vector<uint8_t>& inliers);
+                            const cv::Matx33d& registration, bool motion_ok, const std::vector<uint8_t>& inliers);
+    // After the last frame: the reportable tracks.
     // After the last frame: the reportable tracks.
     std::vector<FinishedTrack> finish() { return tracker_.finish(); }
 
@@ -181,7 +196,7 @@ private:
     };
     struct Past {
         cv::Mat gray;       // smoothed, analysis resolution
-        Similarity to_next; // this frame -> the next one (centred)
+        cv::Matx33d to_next = cv::Matx33d::eye(); // this frame -> the next one (pixels)
     };
     struct Scored {
         std::vector<uint8_t> flag;
@@ -190,9 +205,19 @@ private:
         std::vector<double> velocity_sigma;
         std::vector<int> steady;  // longest window passing the steadiness test and tested against a threshold
         std::vector<double> thresholds;
+        std::vector<uint8_t> parallax;   // per window: the static-world test ran on the across part
+        std::vector<double> along_rate;  // per match: parallax along its epipolar line, px/frame
     };
-    Scored score(const Correspondences& m, const Features& cur, const cv::Matx23d& A,
+    Scored score(const Correspondences& m, const Features& cur, const cv::Matx33d& A,
                  const std::vector<uint8_t>& inliers) const;
+    // The static-world test (parallax.hpp) over the residuals e (per match
+    // and window): where an epipole explains a window, `test` becomes the
+    // part across the epipolar lines (and parallax below the ground); a
+    // window whose large residuals none explains is marked in `skip`.
+    // True when some window shows parallax (an epipole explains it).
+    bool static_world_test(const Correspondences& m, const std::vector<cv::Point2d>& e, const std::vector<int>& windows,
+                           const std::vector<uint8_t>& inliers, Scored& s, std::vector<double>& test,
+                           std::vector<uint8_t>& skip) const;
     // Frame-difference box near `seed` (analysis px); false when nothing
     // convincing. Pixels inside `others` (other tracked objects) and outside
     // the seed are not part of it: a neighbour touching the object is not
@@ -203,7 +228,14 @@ private:
     void scan_frame(const std::vector<cv::Rect2d>& taken, std::vector<ObjectDetection>& out) const;
     // Reference frame l back, warped into the current frame (and its validity mask).
     void warp_reference(int l, const cv::Rect& window, cv::Mat& ref, cv::Mat& valid) const;
-    cv::Matx23d pixel(const Similarity& s) const { return s.to_pixel_affine(size_.width, size_.height); }
+public:
+    // A similarity (centred analysis coordinates) as a pixel-coordinate matrix.
+    cv::Matx33d pixel(const Similarity& s) const {
+        const cv::Matx23d a = s.to_pixel_affine(size_.width, size_.height);
+        return {a(0, 0), a(0, 1), a(0, 2), a(1, 0), a(1, 1), a(1, 2), 0, 0, 1};
+    }
+
+private:
 
     MovingObjectParams p_;
     cv::Size size_;

@@ -1,0 +1,67 @@
+// parallax.hpp — the static-world test that survives parallax (plane plus
+// parallax, Irani and Anandan 1998; Kang et al., ICCV 2005).
+//
+// After the dominant plane (the ground) is registered between two frames by a
+// homography H, a static point p seen again at p' satisfies
+//     p' ~ H p + gamma * e'
+// where e' is the epipole (the image of the other camera centre) and gamma
+// depends only on the point's height over the plane. So the residual
+// p' - H p of every static point lies on the line through H p and e': that
+// line is the point's epipolar line. Static structure at any height (roofs,
+// trees, poles) moves *along* it; an object that moves over the ground leaves
+// it. The test is the distance of p' from that line (the "across" part of the
+// residual); the "along" part is parallax and is allowed.
+//
+// fit_epipole finds e' (2 degrees of freedom, given H) from the residuals of
+// background points by RANSAC over pairs of residual lines and a least-squares
+// refit on the inliers. Deterministic: its sampling is seeded.
+// Pixel coordinates of the frame the residuals end in. Reasoning and figures:
+// docs/moving_objects.md, "Parallax".
+#pragma once
+
+#include <cstdint>
+#include <vector>
+
+#include <opencv2/core.hpp>
+
+namespace aerostab {
+
+struct EpipoleFit {
+    bool ok = false;      // a common epipole explains the residuals (parallax is present)
+    bool tried = false;   // enough significant residuals to look for one (so !ok: unexplained)
+    cv::Vec3d e{0, 0, 0};  // homogeneous, pixel coordinates; e[2] ~ 0 when at infinity
+    int significant = 0;  // points with a residual above `min_residual`
+    int support = 0;      // of those, points within `tolerance` of their epipolar line
+    int cells = 0;        // 4 x 4 grid cells the support covers (the significant points must cover min_cells too)
+};
+
+struct EpipoleParams {
+    double min_residual = 1.0;  // px: smaller residuals carry no direction
+    // A supporting point lies within tolerance + angle_tolerance x |along| of
+    // its epipolar line (the epipole's own error turns long residuals).
+    double tolerance = 0.6;        // px
+    double angle_tolerance = 0.1;  // ~6 degrees
+    int iterations = 150;
+    // Parallax is only declared when the structure explains itself: enough
+    // significant points, most of them agreeing, spread over the frame (the
+    // movers of a flat scene are a few clusters; structure is everywhere).
+    int min_significant = 16;
+    double min_significant_share = 0.12;  // of all points offered
+    double min_support_share = 0.6;       // of the significant ones
+    int min_cells = 8;                    // of 16
+};
+
+// warped[i] = H p_i, cur[i] = p'_i; `use` selects the points to fit from
+// (empty = all). `frame` is the frame size (for the spread test).
+EpipoleFit fit_epipole(const std::vector<cv::Point2d>& warped, const std::vector<cv::Point2d>& cur,
+                       const std::vector<uint8_t>& use, cv::Size frame, const EpipoleParams& p);
+
+// The residual cur - warped split into its part along the epipolar line
+// (static parallax) and its distance across it (motion over the ground).
+struct ParallaxSplit {
+    double along = 0.0;
+    double across = 0.0;
+};
+ParallaxSplit split_residual(const cv::Vec3d& e, cv::Point2d warped, cv::Point2d cur);
+
+}  // namespace aerostab

@@ -1,0 +1,129 @@
+#include "aerostab/parallax.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <random>
+
+#include <Eigen/Dense>
+
+namespace aerostab {
+
+namespace {
+
+cv::Vec3d normalized(cv::Vec3d v) {
+    const double n = cv::norm(v);
+    return n > 0 ? v * (1.0 / n) : v;
+}
+
+// Line through w and c (homogeneous): its dot product with a point e is the
+// 2-D cross product of the residual c - w with the direction from w to e.
+cv::Vec3d residual_line(cv::Point2d w, cv::Point2d c) {
+    return cv::Vec3d(w.x, w.y, 1.0).cross(cv::Vec3d(c.x, c.y, 1.0));
+}
+
+// Cells of a 4 x 4 grid over the frame holding the points sig[j] with in[j].
+int cells_of(const std::vector<cv::Point2d>& pts, const std::vector<int>& sig, const std::vector<uint8_t>& in,
+             cv::Size frame) {
+    bool cell[16] = {};
+    for (size_t j = 0; j < sig.size(); ++j) {
+        if (!in[j]) continue;
+        const cv::Point2d c = pts[sig[j]];
+        const int cx = std::clamp(static_cast<int>(4.0 * c.x / std::max(1, frame.width)), 0, 3);
+        const int cy = std::clamp(static_cast<int>(4.0 * c.y / std::max(1, frame.height)), 0, 3);
+        cell[cy * 4 + cx] = true;
+    }
+    return static_cast<int>(std::count(std::begin(cell), std::end(cell), true));
+}
+
+}  // namespace
+
+ParallaxSplit split_residual(const cv::Vec3d& e, cv::Point2d warped, cv::Point2d cur) {
+    const cv::Point2d r = cur - warped;
+    // Direction from the warped point towards the epipole (also at infinity).
+    const cv::Point2d d(e[0] - e[2] * warped.x, e[1] - e[2] * warped.y);
+    const double dn = std::hypot(d.x, d.y);
+    ParallaxSplit s;
+    if (!(dn > 1e-12)) {  // at the epipole: parallax vanishes there, so all of it is motion
+        s.across = std::hypot(r.x, r.y);
+        return s;
+    }
+    s.along = (r.x * d.x + r.y * d.y) / dn;
+    s.across = std::fabs(r.x * d.y - r.y * d.x) / dn;
+    return s;
+}
+
+EpipoleFit fit_epipole(const std::vector<cv::Point2d>& warped, const std::vector<cv::Point2d>& cur,
+                       const std::vector<uint8_t>& use, cv::Size frame, const EpipoleParams& p) {
+    EpipoleFit fit;
+    std::vector<int> sig;
+    int offered = 0;
+    for (size_t i = 0; i < warped.size(); ++i) {
+        if (!use.empty() && !use[i]) continue;
+        ++offered;
+        const cv::Point2d r = cur[i] - warped[i];
+        if (std::hypot(r.x, r.y) > p.min_residual) sig.push_back(static_cast<int>(i));
+    }
+    fit.significant = static_cast<int>(sig.size());
+    if (fit.significant < p.min_significant || fit.significant < p.min_significant_share * offered) return fit;
+    // Depth shows all over the frame; a few movers (even a large one) do not.
+    std::vector<uint8_t> all(sig.size(), 1);
+    if (cells_of(cur, sig, all, frame) < p.min_cells) return fit;
+    fit.tried = true;
+
+    std::vector<cv::Vec3d> lines(sig.size());
+    for (size_t j = 0; j < sig.size(); ++j) lines[j] = residual_line(warped[sig[j]], cur[sig[j]]);
+    auto support_of = [&](const cv::Vec3d& e, std::vector<uint8_t>* in) {
+        int n = 0;
+        for (size_t j = 0; j < sig.size(); ++j) {
+            const ParallaxSplit sp = split_residual(e, warped[sig[j]], cur[sig[j]]);
+            const bool ok = sp.across < p.tolerance + p.angle_tolerance * std::fabs(sp.along);
+            n += ok;
+            if (in) (*in)[j] = ok;
+        }
+        return n;
+    };
+    // Fixed seed: the same residuals give the same epipole.
+    std::mt19937_64 rng(0x5eed);
+    std::uniform_int_distribution<size_t> pick(0, sig.size() - 1);
+    cv::Vec3d best;
+    int best_n = -1;
+    for (int it = 0; it < p.iterations; ++it) {
+        const size_t a = pick(rng), b = pick(rng);
+        if (a == b) continue;
+        const cv::Vec3d e = normalized(lines[a].cross(lines[b]));
+        if (cv::norm(e) == 0) continue;
+        const int n = support_of(e, nullptr);
+        if (n > best_n) best_n = n, best = e;
+    }
+    if (best_n < 2) return fit;
+    // Least squares on the supporting lines, weighted so that each term is the
+    // point's distance across its epipolar line (two rounds).
+    std::vector<uint8_t> in(sig.size(), 0);
+    for (int round = 0; round < 2; ++round) {
+        support_of(best, &in);
+        Eigen::Matrix3d M = Eigen::Matrix3d::Zero();
+        int n = 0;
+        for (size_t j = 0; j < sig.size(); ++j) {
+            if (!in[j]) continue;
+            const cv::Point2d w = warped[sig[j]];
+            const double dn = std::hypot(best[0] - best[2] * w.x, best[1] - best[2] * w.y);
+            if (!(dn > 1e-12)) continue;
+            const Eigen::Vector3d l(lines[j][0] / dn, lines[j][1] / dn, lines[j][2] / dn);
+            M += l * l.transpose();
+            ++n;
+        }
+        if (n < 3) break;
+        Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es(M);
+        const Eigen::Vector3d v = es.eigenvectors().col(0);
+        const cv::Vec3d e = normalized(cv::Vec3d(v(0), v(1), v(2)));
+        if (support_of(e, nullptr) < support_of(best, nullptr)) break;
+        best = e;
+    }
+    fit.e = best;
+    fit.support = support_of(best, &in);
+    fit.cells = cells_of(cur, sig, in, frame);
+    fit.ok = fit.support >= p.min_support_share * fit.significant && fit.cells >= p.min_cells;
+    return fit;
+}
+
+}  // namespace aerostab
