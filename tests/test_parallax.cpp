@@ -55,9 +55,9 @@ struct Scene {
 // Static points (a share of them raised up to `max_height`) and movers that
 // travel `mover_shift` world units over the ground between the two views.
 Scene make_scene(const View& a, const View& b, double max_height, int movers, cv::Vec3d mover_shift, double noise,
-                 unsigned seed) {
+                 unsigned seed, double ylo = 60, double yhi = 420) {
     std::mt19937 rng(seed);
-    std::uniform_real_distribution<double> ux(-220, 220), uy(60, 420), uh(5, max_height), u01(0, 1);
+    std::uniform_real_distribution<double> ux(-220, 220), uy(ylo, yhi), uh(5, max_height), u01(0, 1);
     std::normal_distribution<double> n(0, noise);
     const cv::Matx33d H = ground_homography(a, b);
     Scene s;
@@ -97,8 +97,8 @@ TEST(Parallax, StaticStructureLiesOnItsEpipolarLinesMoversDoNot) {
 }
 
 TEST(Parallax, EpipoleAtInfinityForSidewaysFlight) {
-    const View a{{0, 0, 300}, 0.0}, b{{5, 0, 300}, 0.0};  // nadir, sideways: every parallax is parallel
-    const Scene s = make_scene(a, b, 80, 0, {0, 0, 0}, 0.05, 2);
+    const View a{{0, 0, 300}, 0.0}, b{{10, 0, 300}, 0.0};  // nadir, sideways: every parallax is parallel
+    const Scene s = make_scene(a, b, 80, 0, {0, 0, 0}, 0.05, 2, -170, 170);  // the nadir view's footprint
     const EpipoleFit fit = fit_epipole(s.warped, s.cur, {}, {640, 480}, EpipoleParams{});
     ASSERT_TRUE(fit.ok);
     EXPECT_LT(std::fabs(fit.e[2]), 1e-3 * std::hypot(fit.e[0], fit.e[1]));
@@ -127,4 +127,17 @@ TEST(Parallax, SplitOfAResidual) {
     const ParallaxSplit si = split_residual(cv::Vec3d(0, 1, 0), {5, 5}, {5.5, 8});
     EXPECT_NEAR(si.along, 3.0, 1e-12);
     EXPECT_NEAR(si.across, 0.5, 1e-12);
+}
+
+TEST(Parallax, OneLargeMoverIsNotParallax) {
+    // A flat scene where a third of the points belong to one large object
+    // driving across: its residuals are all alike, so no epipole is declared
+    // (it would have passed for parallax with an epipole at infinity).
+    const View a{{0, 0, 300}, 0.0}, b{{0, 0, 300}, 0.0};
+    Scene s = make_scene(a, b, 0, 0, {0, 0, 0}, 0.05, 4, -170, 170);
+    for (size_t i = 0; i < s.cur.size(); i += 3) s.cur[i] += cv::Point2d(6.0, 1.0);
+    const EpipoleFit fit = fit_epipole(s.warped, s.cur, {}, {640, 480}, EpipoleParams{});
+    EXPECT_TRUE(fit.tried);
+    EXPECT_TRUE(fit.coherent);
+    EXPECT_FALSE(fit.ok);
 }

@@ -123,6 +123,23 @@ EpipoleFit fit_epipole(const std::vector<cv::Point2d>& warped, const std::vector
     fit.support = support_of(best, &in);
     fit.cells = cells_of(cur, sig, in, frame);
     fit.ok = fit.support >= p.min_support_share * fit.significant && fit.cells >= p.min_cells;
+    // One large object moving in a straight line also puts its residuals on
+    // lines through a common point (at infinity), but all alike; structure
+    // at different heights has parallax of many sizes.
+    if (fit.ok) {
+        std::vector<double> rx, ry;
+        for (size_t j = 0; j < sig.size(); ++j)
+            if (in[j]) rx.push_back(cur[sig[j]].x - warped[sig[j]].x), ry.push_back(cur[sig[j]].y - warped[sig[j]].y);
+        std::vector<double> sx = rx, sy = ry;
+        std::nth_element(sx.begin(), sx.begin() + sx.size() / 2, sx.end());
+        std::nth_element(sy.begin(), sy.begin() + sy.size() / 2, sy.end());
+        const double mx = sx[sx.size() / 2], my = sy[sy.size() / 2];
+        const double tol = std::max(p.coherent_floor, p.coherent_tolerance * std::hypot(mx, my));
+        size_t alike = 0;
+        for (size_t j = 0; j < rx.size(); ++j) alike += std::hypot(rx[j] - mx, ry[j] - my) < tol;
+        fit.coherent = alike >= p.max_coherent_share * rx.size();
+        fit.ok = !fit.coherent;
+    }
     return fit;
 }
 

@@ -32,6 +32,7 @@ struct EpipoleFit {
     cv::Vec3d e{0, 0, 0};  // homogeneous, pixel coordinates; e[2] ~ 0 when at infinity
     int significant = 0;  // points with a residual above `min_residual`
     int support = 0;      // of those, points within `tolerance` of their epipolar line
+    bool coherent = false;  // the support moves alike (one large mover, not parallax)
     int cells = 0;        // 4 x 4 grid cells the support covers (the significant points must cover min_cells too)
 };
 
@@ -49,6 +50,12 @@ struct EpipoleParams {
     double min_significant_share = 0.12;  // of all points offered
     double min_support_share = 0.6;       // of the significant ones
     int min_cells = 8;                    // of 16
+    // A support of which max_coherent_share moves alike (within coherent_floor
+    // px or coherent_tolerance x the median residual of the median residual)
+    // is one object in motion, not parallax.
+    double max_coherent_share = 0.5;
+    double coherent_floor = 0.3;
+    double coherent_tolerance = 0.15;
 };
 
 // warped[i] = H p_i, cur[i] = p'_i; `use` selects the points to fit from
