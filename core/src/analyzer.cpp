@@ -387,8 +387,6 @@ FrameAnalysis Analyzer::estimate(int64_t index, Features cur, const cv::Mat& gra
         FrameDetections fd = bridged ? objects_->process(index, {}, cur, gray, cv::Matx33d::eye(), false, {})
                                      : objects_->process(index, r.matches, cur, gray, registration(), good,
                                                          detector_inliers());
-        r.homography = plane.use;
-        r.parallax = fd.parallax;
         r.moving = std::move(fd.candidate);
         r.thresholds = std::move(fd.thresholds);
         for (const auto& d : fd.detections) r.detections.push_back(scale_box(d.box, fx, fy));

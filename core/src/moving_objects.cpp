@@ -544,7 +544,6 @@ FrameDetections MovingObjectDetector::process(int64_t index, const Correspondenc
     Scored sc = score(m, cur, A, inliers);
     out.candidate = sc.flag;
     out.thresholds = sc.thresholds;
-    out.parallax = std::find(sc.parallax.begin(), sc.parallax.end(), 1) != sc.parallax.end();
 
     // Regions.
     std::vector<CandidatePoint> pts;

@@ -81,8 +81,6 @@ struct FrameAnalysis {
     std::vector<double> thresholds;  // T_l of the residual windows l = 1, 2, 4, ... (analysis px; 0 = not tested)
     std::vector<cv::Rect2d> detections;
     std::vector<TrackView> tracks;  // analysis pixels
-    bool homography = false;  // the detector registered the background with a homography
-    bool parallax = false;    // the static-world test ran across epipolar lines
 };
 
 // Frames go in with push(), in order; analyses come out of next(), in the

@@ -162,7 +162,6 @@ struct ObjectDetection {
 struct FrameDetections {
     std::vector<uint8_t> candidate;          // per match
     std::vector<double> thresholds;          // T_l of the windows tested (l = 1, 2, 4, ...); 0 = skipped
-    bool parallax = false;                   // the static-world test ran on the across part (some window)
     std::vector<ObjectDetection> detections; // what went to the tracker
     std::vector<TrackView> tracks;           // after the update
 };
