@@ -32,7 +32,7 @@ endif()
 
 option(AEROSTAB_BUILD_TESTS "Build the test suite" ON)
 
-find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc features2d calib3d imgcodecs)
+find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc features2d calib3d imgcodecs video)
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(LIBAV REQUIRED IMPORTED_TARGET libavformat libavcodec libswscale libavutil)

@@ -18,6 +18,7 @@ add_library(aerostab_core STATIC
   src/kalman_tracker.cpp
   src/moving_objects.cpp
   src/parallax.cpp
+  src/point_tracker.cpp
 )
 target_include_directories(aerostab_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(aerostab_core PUBLIC ${OpenCV_LIBS} Eigen3::Eigen)

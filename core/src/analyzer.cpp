@@ -1,6 +1,7 @@
 #include "aerostab/analyzer.hpp"
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <cstdint>
 #include <stdexcept>
@@ -12,13 +13,34 @@
 
 namespace aerostab {
 
+namespace {
+
+// Adds the time from construction to destruction to `acc` (milliseconds).
+class StageClock {
+public:
+    explicit StageClock(double& acc) : acc_(acc), start_(std::chrono::steady_clock::now()) {}
+    ~StageClock() { acc_ += std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start_).count(); }
+    StageClock(const StageClock&) = delete;
+    StageClock& operator=(const StageClock&) = delete;
+
+private:
+    double& acc_;
+    std::chrono::steady_clock::time_point start_;
+};
+
+double ms_since(std::chrono::steady_clock::time_point t) {
+    return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t).count();
+}
+
+}  // namespace
+
 std::vector<std::pair<std::string, std::string>> AnalysisParams::describe() const {
     auto d = [](double v) {
         char b[32];
         std::snprintf(b, sizeof b, "%.6g", v);
         return std::string(b);
     };
-    std::vector<std::pair<std::string, std::string>> out = {{"detector", detector},
+    std::vector<std::pair<std::string, std::string>> out = {{"detector", detector}, {"tracking", tracking},
             {"max_features", std::to_string(detector_params.max_features)},
             {"grid", std::to_string(detector_params.grid_cols)},
             {"contrast", d(detector_params.contrast_threshold)},
@@ -30,6 +52,7 @@ std::vector<std::pair<std::string, std::string>> AnalysisParams::describe() cons
             {"ransac_p", d(ransac.confidence)},
             {"ransac_max_iter", std::to_string(ransac.max_iterations)},
             {"min_inliers", std::to_string(ransac.min_inliers)}};
+    if (tracking == "lk") out.emplace_back("track_points", std::to_string(tracker.points));
     if (detect_objects) {
         out.emplace_back("objects", "integrated");
         for (auto& kv : objects.describe()) out.push_back(std::move(kv));
@@ -48,6 +71,13 @@ Analyzer::Analyzer(const AnalysisParams& params, cv::Size frame_size)
     registration_ = params.model == "homography" ? Registration::Homography
                     : params.model == "auto"     ? Registration::Auto
                                                  : Registration::Similarity;
+    if (params.tracking != "lk" && params.tracking != "match")
+        throw std::invalid_argument("unknown tracking '" + params.tracking + "' (lk|match)");
+    lk_ = params.tracking == "lk";
+    if (lk_) {
+        fallback_detector_ = make_feature_detector(params.detector, params.detector_params);
+        if (!fallback_detector_) throw std::invalid_argument("unknown feature detector '" + params.detector + "'");
+    }
     analysis_size_ = frame_size;
     if (params.analysis_width > 0 && frame_size.width > params.analysis_width) {
         const double f = double(params.analysis_width) / frame_size.width;
@@ -86,19 +116,25 @@ void Analyzer::worker(FeatureDetector& detector) {
         job->claimed = true;
         const cv::Mat gray = job->gray;
         lock.unlock();
+        const auto start = std::chrono::steady_clock::now();
         Features f;
+        TrackFrame track;
         std::exception_ptr err;
         try {
-            f = detector.detect(gray);
+            if (lk_) track = prepare_track_frame(gray, params_.tracker);
+            else f = detector.detect(gray);
         } catch (...) {
             err = std::current_exception();
         }
+        const double ms = ms_since(start);
         lock.lock();
+        times_.features += ms;
         // std::deque keeps element addresses stable under push_back/pop_front of other elements.
         job->features = std::move(f);
+        job->track = std::move(track);
         job->error = err;
         job->done = true;
-        if (!objects_) job->gray.release();
+        if (!objects_ && !lk_) job->gray.release();
         done_cv_.notify_all();
     }
 }
@@ -106,6 +142,7 @@ void Analyzer::worker(FeatureDetector& detector) {
 void Analyzer::push(const cv::Mat& frame) {
     if (frame.size() != frame_size_ || frame.depth() != CV_8U)
         throw std::invalid_argument("frame does not match the analysis geometry");
+    const auto start = std::chrono::steady_clock::now();
     cv::Mat gray, small;
     switch (frame.channels()) {
         case 1: gray = frame; break;
@@ -115,7 +152,11 @@ void Analyzer::push(const cv::Mat& frame) {
     }
     if (analysis_size_ != frame_size_) cv::resize(gray, small, analysis_size_, 0, 0, cv::INTER_AREA);
     else small = gray.clone();  // the caller's buffer is not ours to keep
+    cv::Mat thumb;
+    cv::resize(small, thumb, cv::Size(16, 12), 0, 0, cv::INTER_AREA);
+    const double ms = ms_since(start);
     std::unique_lock<std::mutex> lock(mutex_);
+    times_.prepare += ms;
     // Wait for detection to keep up; finished slots wait for next() in the
     // caller's thread, so they do not count.
     done_cv_.wait(lock, [&] {
@@ -125,7 +166,7 @@ void Analyzer::push(const cv::Mat& frame) {
     });
     Slot s;
     s.index = next_index_++;
-    cv::resize(small, s.thumb, cv::Size(16, 12), 0, 0, cv::INTER_AREA);
+    s.thumb = thumb;
     s.gray = small;
     slots_.push_back(std::move(s));
     work_cv_.notify_one();
@@ -133,6 +174,7 @@ void Analyzer::push(const cv::Mat& frame) {
 
 bool Analyzer::next(FrameAnalysis& out, bool wait) {
     Features cur;
+    TrackFrame track;
     cv::Mat gray, thumb;
     int64_t index;
     {
@@ -149,14 +191,20 @@ bool Analyzer::next(FrameAnalysis& out, bool wait) {
             std::rethrow_exception(e);
         }
         cur = std::move(s.features);
+        track = std::move(s.track);
         gray = s.gray;
         thumb = s.thumb;
         index = s.index;
         slots_.pop_front();
     }
     done_cv_.notify_all();  // room for another push
-    out = estimate(index, std::move(cur), gray, thumb);
+    out = estimate(index, std::move(cur), std::move(track), gray, thumb);
     return true;
+}
+
+StageTimes Analyzer::stage_times() const {
+    std::lock_guard<std::mutex> lock(mutex_);
+    return times_;
 }
 
 const FrameAnalysis& Analyzer::analyze(const cv::Mat& frame) {
@@ -228,23 +276,63 @@ Analyzer::PlaneFit Analyzer::plane_fit(const std::vector<cv::Point2d>& src, cons
     return out;
 }
 
-FrameAnalysis Analyzer::estimate(int64_t index, Features cur, const cv::Mat& gray, const cv::Mat& thumb) {
+Correspondences Analyzer::match_fallback(const cv::Mat& base_gray, const cv::Mat& gray, Features& cur) {
+    const Features base = fallback_detector_->detect(base_gray);
+    cur = fallback_detector_->detect(gray);
+    return match_ratio(base, cur, params_.ratio);
+}
+
+Correspondences Analyzer::track_into(const TrackFrame& track, const cv::Mat& gray, bool bridged, Features& cur) {
+    if (bridged) return match_fallback(ref_gray_, gray, cur);
+    const cv::Point2d ca((analysis_size_.width - 1) * 0.5, (analysis_size_.height - 1) * 0.5);
+    const Similarity motion = have_last_motion_ ? last_motion_ : Similarity{};
+    Correspondences m = track_points(prev_track_, prev_.keypoints, track, params_.tracker,
+                                     [&](const cv::Point2f& q) {
+                                         const cv::Point2d p = motion.apply(cv::Point2d(q.x, q.y) - ca) + ca;
+                                         return cv::Point2f(static_cast<float>(p.x), static_cast<float>(p.y));
+                                     },
+                                     cur.keypoints);
+    cur.descriptors.release();
+    // Few survivors: a jump LK could not follow, or another scene. Descriptors
+    // find the first; the second fails there too and becomes a cut.
+    const size_t enough = std::max<size_t>(4 * static_cast<size_t>(params_.ransac.min_inliers), prev_.keypoints.size() / 5);
+    if (m.prev.size() < enough) {
+        ++times_.fallbacks;
+        return match_fallback(prev_gray_, gray, cur);
+    }
+    return m;
+}
+
+FrameAnalysis Analyzer::estimate(int64_t index, Features cur, TrackFrame track, const cv::Mat& gray,
+                                 const cv::Mat& thumb) {
     FrameAnalysis r;
     r.record.index = index;
-    const bool blank = static_cast<int>(cur.keypoints.size()) < params_.min_features;
-    const bool prev_blank = static_cast<int>(prev_.keypoints.size()) < params_.min_features;
+    ++times_.frames;
+    // With tracking, a frame's texture is told by its own corners (tracked
+    // points may linger on a frame that faded to black).
+    const bool blank = lk_ ? static_cast<int>(track.corners.size()) < params_.min_features
+                           : static_cast<int>(cur.keypoints.size()) < params_.min_features;
+    const bool prev_blank = prev_blank_;
+    prev_blank_ = blank;
     const cv::Mat prev_thumb = prev_thumb_;
     prev_thumb_ = thumb;
     if (index == 0) {
         r.record.flags = kFlagFirst;
         r.record.confidence = 1.0;
-        if (objects_) r.tracks = objects_->process(index, {}, cur, gray, cv::Matx33d::eye(), false, {}).tracks;
+        if (lk_) cur.keypoints = seed_points(track, params_.tracker);
+        if (objects_) {
+            const StageClock clock(times_.detection);
+            r.tracks = objects_->process(index, {}, cur, gray, cv::Matx33d::eye(), false, {}).tracks;
+        }
         if (!blank) {
             ref_ = cur;
             ref_thumb_ = thumb;
             ref_index_ = index;
+            ref_gray_ = gray;
         }
         prev_ = std::move(cur);
+        prev_track_ = std::move(track);
+        prev_gray_ = gray;
         return r;
     }
     // After blank frames, match against the last frame with texture instead:
@@ -254,8 +342,15 @@ FrameAnalysis Analyzer::estimate(int64_t index, Features cur, const cv::Mat& gra
     const Features& base = bridged ? ref_ : prev_;
     // Centre the coordinates: the similarity is estimated about the frame centre.
     const cv::Point2d ca((analysis_size_.width - 1) * 0.5, (analysis_size_.height - 1) * 0.5);
-    bool full = true;
-    if (params_.match_radius > 0.0 && have_last_motion_ && !bridged) {
+    const auto match_start = std::chrono::steady_clock::now();
+    bool full = !lk_;
+    if (lk_) {
+        if (!blank) r.matches = track_into(track, gray, bridged, cur);
+        else {
+            cur.keypoints.clear();  // nothing to follow on a blank frame
+            cur.descriptors.release();
+        }
+    } else if (params_.match_radius > 0.0 && have_last_motion_ && !bridged) {
         const Similarity back = last_motion_.inverse();
         r.matches = match_guided(base, cur, params_.ratio, params_.match_radius * analysis_size_.width,
                                  [&](const cv::Point2f& q) {
@@ -267,6 +362,8 @@ FrameAnalysis Analyzer::estimate(int64_t index, Features cur, const cv::Mat& gra
         full = r.matches.prev.size() < enough;
     }
     if (full) r.matches = match_ratio(base, cur, params_.ratio);
+    times_.matching += ms_since(match_start);
+    const auto fit_start = std::chrono::steady_clock::now();
     r.record.matches = static_cast<int>(r.matches.prev.size());
     const size_t n = r.matches.prev.size();
 
@@ -361,6 +458,7 @@ FrameAnalysis Analyzer::estimate(int64_t index, Features cur, const cv::Mat& gra
         }
     }
     r.record.inliers = inlier_count;
+    times_.ransac += ms_since(fit_start);
     const bool ok = fit.ok && inlier_count >= std::max(params_.ransac.min_inliers, model_->min_samples());
 
     // Back to full resolution: scale and angle do not change, translation does.
@@ -381,8 +479,10 @@ FrameAnalysis Analyzer::estimate(int64_t index, Features cur, const cv::Mat& gra
         ref_ = cur;  // shares the descriptor data: features are never modified
         ref_thumb_ = thumb;
         ref_index_ = index;
+        ref_gray_ = gray;
     }
     if (objects_) {
+        const StageClock clock(times_.detection);
         // Bridged matches start from an older frame: the detector's chains restart.
         FrameDetections fd = bridged ? objects_->process(index, {}, cur, gray, cv::Matx33d::eye(), false, {})
                                      : objects_->process(index, r.matches, cur, gray, registration(), good,
@@ -393,6 +493,8 @@ FrameAnalysis Analyzer::estimate(int64_t index, Features cur, const cv::Mat& gra
         r.tracks = std::move(fd.tracks);
     }
     prev_ = std::move(cur);
+    prev_track_ = std::move(track);
+    prev_gray_ = gray;
     if (cut) {
         r.record.flags |= kFlagCut;
         r.record.confidence = 0.0;

@@ -16,7 +16,11 @@ const aerostab_param_info kParams[] = {
     // Pass 1 (analysis)
     {"analysis_width", AEROSTAB_PARAM_INT, "480", 0, 8192, nullptr,
      "analyse frames downscaled to this width (0 = full size)"},
-    {"detector", AEROSTAB_PARAM_ENUM, "sift", 0, 0, "sift|orb", "feature detector"},
+    {"tracking", AEROSTAB_PARAM_ENUM, "lk", 0, 0, "lk|match",
+     "how consecutive frames are put in correspondence: lk = track points (pyramidal Lucas-Kanade), detecting "
+     "and matching keypoints only where tracking loses the frame; match = detect and match keypoints in every "
+     "frame (the paper: SIFT in every frame, several times slower)"},
+    {"detector", AEROSTAB_PARAM_ENUM, "sift", 0, 0, "sift|orb", "feature detector (with tracking=lk: where tracking is lost)"},
     {"max_features", AEROSTAB_PARAM_INT, "1000", 16, 20000, nullptr, "keypoints kept per frame, spread over a grid"},
     {"grid", AEROSTAB_PARAM_INT, "8", 1, 64, nullptr, "grid cells across the frame for spreading keypoints"},
     {"contrast", AEROSTAB_PARAM_DOUBLE, "0.02", 0.001, 0.2, nullptr, "SIFT contrast threshold"},
@@ -255,6 +259,7 @@ int integer(const std::map<std::string, std::string>& v, const char* k) {
 AnalysisParams analysis_params(const std::map<std::string, std::string>& v) {
     AnalysisParams a;
     a.analysis_width = integer(v, "analysis_width");
+    a.tracking = v.at("tracking");
     a.detector = v.at("detector");
     a.detector_params.max_features = integer(v, "max_features");
     a.detector_params.grid_cols = integer(v, "grid");

@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <chrono>
 #include <cstring>
 #include <fstream>
 #include <memory>
@@ -44,6 +45,11 @@ struct aerostab_instance {
     bool after_done = false;
     std::vector<std::vector<ObjectRecord>> after_input, after_stabilized;
     std::unique_ptr<RenderPlan> query_plan;  // stabilized coordinates outside pass 2
+    // Read-only parameter "stage_times": CPU milliseconds per stage of the last pass.
+    StageTimes analysis_times;
+    double warp_ms = 0;
+    int64_t rendered = 0;
+    bool rendering_timed = false;  // the last pass was pass 2
 };
 
 namespace {
@@ -275,12 +281,32 @@ std::string analysis_summary(const AnalysisLog& log) {
     return s;
 }
 
+// "frames=N name=ms ...": CPU milliseconds per stage over the last pass
+// (all threads), for aerohost --stats.
+std::string stage_times_text(const aerostab_instance& inst) {
+    char b[256];
+    if (inst.rendering_timed) {
+        std::snprintf(b, sizeof b, "frames=%lld warp=%.1f", static_cast<long long>(inst.rendered), inst.warp_ms);
+    } else {
+        const StageTimes& t = inst.analysis_times;
+        std::snprintf(b, sizeof b, "frames=%lld prepare=%.1f features=%.1f matching=%.1f ransac=%.1f detection=%.1f",
+                      static_cast<long long>(t.frames), t.prepare, t.features, t.matching, t.ransac, t.detection);
+    }
+    return b;
+}
+
 aerostab_status api_get_param(aerostab_instance* inst, const char* name, char* buf, size_t size) {
     return guarded(inst, [&] {
         if (!name || !buf) return fail(inst, AEROSTAB_ERR_INVALID_ARGUMENT, "NULL parameter name or buffer");
         if (std::strcmp(name, "analysis_summary") == 0) {
             if (!inst->have_log) return fail(inst, AEROSTAB_ERR_STATE, "no analysis yet: analysis_summary comes after end_analysis");
             const std::string text = analysis_summary(inst->log);
+            if (text.size() + 1 > size) return fail(inst, AEROSTAB_ERR_BAD_VALUE, "buffer too small");
+            std::memcpy(buf, text.c_str(), text.size() + 1);
+            return AEROSTAB_OK;
+        }
+        if (std::strcmp(name, "stage_times") == 0) {
+            const std::string text = stage_times_text(*inst);
             if (text.size() + 1 > size) return fail(inst, AEROSTAB_ERR_BAD_VALUE, "buffer too small");
             std::memcpy(buf, text.c_str(), text.size() + 1);
             return AEROSTAB_OK;
@@ -379,6 +405,8 @@ aerostab_status api_end_analysis(aerostab_instance* inst) {
             auto objects = inst->analyzer->finish_objects(static_cast<int64_t>(inst->log.frames.size()));
             for (size_t k = 0; k < objects.size(); ++k) inst->log.frames[k].objects = std::move(objects[k]);
         }
+        if (inst->analyzer) inst->analysis_times = inst->analyzer->stage_times();
+        inst->rendering_timed = false;
         inst->analyzer.reset();
         inst->have_log = !inst->log.frames.empty();
         inst->query_plan.reset();
@@ -433,6 +461,9 @@ aerostab_status api_begin_render(aerostab_instance* inst, const aerostab_stream_
         } catch (const std::invalid_argument& e) {
             return fail(inst, AEROSTAB_ERR_BAD_VALUE, e.what());
         }
+        inst->rendering_timed = true;
+        inst->warp_ms = 0;
+        inst->rendered = 0;
         inst->compensator = std::make_unique<Compensator>(std::move(plan),
                                                           make_border_filler(inst->values.at("border")), info->width,
                                                           info->height, plugin::interpolation(inst->values));
@@ -476,7 +507,10 @@ aerostab_status api_render_frame(aerostab_instance* inst, const aerostab_frame* 
                         "frame " + std::to_string(in->index) + " is not in the log (" +
                             std::to_string(inst->compensator->frame_count()) + " frames); passed through unchanged");
         }
+        const auto warp_start = std::chrono::steady_clock::now();
         inst->compensator->render(src, dst, in->index);
+        inst->warp_ms += std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - warp_start).count();
+        ++inst->rendered;
         if (inst->after && !inst->after_done) inst->after->push(dst, in->index);  // before anything is drawn on it
         if (inst->values.at("draw_tracks") == "1") {
             std::vector<std::pair<int, cv::Rect2d>> boxes;

@@ -19,6 +19,7 @@
 #include "aerostab/matcher.hpp"
 #include "aerostab/motion_model.hpp"
 #include "aerostab/moving_objects.hpp"
+#include "aerostab/point_tracker.hpp"
 #include "aerostab/ransac.hpp"
 
 namespace aerostab {
@@ -27,6 +28,12 @@ struct AnalysisParams {
     int analysis_width = 480;  // frames wider than this are analysed downscaled; 0 = full size
     std::string detector = "sift";
     DetectorParams detector_params;
+    // How consecutive frames are put in correspondence: "lk" tracks points
+    // with pyramidal Lucas-Kanade (point_tracker.hpp) and detects and matches
+    // `detector` keypoints only where tracking loses the frame; "match"
+    // detects and matches in every frame (the paper; preset=paper).
+    std::string tracking = "lk";
+    PointTrackerParams tracker;
     double ratio = 0.8;        // Lowe ratio test
     // Guided matching (matcher.hpp): search radius as a fraction of the
     // analysis width around the position the last motion predicts; 0 = every
@@ -66,6 +73,17 @@ struct AnalysisParams {
 
     // Name/value pairs recorded in the log header.
     std::vector<std::pair<std::string, std::string>> describe() const;
+};
+
+// CPU time spent in each stage so far, milliseconds (all threads).
+struct StageTimes {
+    int64_t frames = 0;
+    double prepare = 0;    // grey copy and downscale (push)
+    double features = 0;   // detection (or the tracker's pyramid and corners), worker threads
+    double matching = 0;   // correspondences: descriptor matching or LK tracking
+    double ransac = 0;     // RANSAC, least squares, the ground's homography
+    double detection = 0;  // moving objects
+    int64_t fallbacks = 0; // tracking = "lk": frames matched by descriptors because tracking lost them
 };
 
 // Everything the estimate of one frame produced, beyond what the log keeps.
@@ -111,6 +129,8 @@ public:
     std::vector<std::vector<ObjectRecord>> finish_objects(int64_t frame_count);
 
     cv::Size frame_size() const { return frame_size_; }
+    // Call from the thread that calls next().
+    StageTimes stage_times() const;
     cv::Size analysis_size() const { return analysis_size_; }
 
 private:
@@ -119,6 +139,7 @@ private:
         cv::Mat gray;  // analysis resolution (kept for the frame difference with detect_objects)
         cv::Mat thumb; // 16x12 mean luma: tells a scene cut from a failed match
         Features features;
+        TrackFrame track;  // tracking = "lk"
         bool claimed = false, done = false;
         std::exception_ptr error;
     };
@@ -134,7 +155,12 @@ private:
                        const std::vector<uint8_t>& allowed, double threshold, int similarity_inliers,
                        const std::vector<uint8_t>* leave_out) const;
     void worker(FeatureDetector& detector);  // owns its detector: detectors are not thread-safe
-    FrameAnalysis estimate(int64_t index, Features cur, const cv::Mat& gray, const cv::Mat& thumb);
+    FrameAnalysis estimate(int64_t index, Features cur, TrackFrame track, const cv::Mat& gray, const cv::Mat& thumb);
+    // tracking = "lk": the correspondences with the frame before (or, after
+    // blank frames, the last with texture); fills cur's points.
+    Correspondences track_into(const TrackFrame& track, const cv::Mat& gray, bool bridged, Features& cur);
+    // Detects and matches keypoints of base_gray and gray (tracking lost).
+    Correspondences match_fallback(const cv::Mat& base_gray, const cv::Mat& gray, Features& cur);
 
     AnalysisParams params_;
     cv::Size frame_size_, analysis_size_;
@@ -150,10 +176,18 @@ private:
     cv::Mat ref_thumb_;
     int64_t ref_index_ = -1;
     std::unique_ptr<MovingObjectDetector> objects_;
+    // tracking = "lk": the frame before's pyramid and grey, the last textured
+    // frame's grey (bridges), and a detector for the fallback in this thread.
+    bool lk_ = false;
+    TrackFrame prev_track_;
+    cv::Mat prev_gray_, ref_gray_;
+    std::unique_ptr<FeatureDetector> fallback_detector_;
+    bool prev_blank_ = true;
+    StageTimes times_;  // features: under mutex_ (workers); the rest: the caller's thread only
     int64_t next_index_ = 0;
     size_t max_in_flight_ = 1;
 
-    std::mutex mutex_;
+    mutable std::mutex mutex_;
     std::condition_variable work_cv_, done_cv_;
     std::deque<Slot> slots_;
     bool stop_ = false;
