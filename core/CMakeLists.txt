@@ -13,6 +13,7 @@ add_library(aerostab_core STATIC
   src/border_filler.cpp
   src/render_plan.cpp
   src/compensator.cpp
+  src/planar.cpp
   src/assignment.cpp
   src/region_clustering.cpp
   src/kalman_tracker.cpp

@@ -15,6 +15,7 @@ add_executable(core_tests
   test_analyzer.cpp
   test_robustness.cpp
   test_parallax.cpp
+  test_planar.cpp
 )
 target_link_libraries(core_tests PRIVATE aerostab_core GTest::gtest_main)
 target_compile_definitions(core_tests PRIVATE AEROSTAB_SAMPLES_DIR="${PROJECT_SOURCE_DIR}/samples")

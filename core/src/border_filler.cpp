@@ -4,12 +4,13 @@
 
 namespace aerostab {
 
-void BlackBorder::warp(const cv::Mat& in, cv::Mat& out, const cv::Matx23d& m, int interpolation) const {
-    const cv::Scalar black = in.channels() == 4 ? cv::Scalar(0, 0, 0, 255) : cv::Scalar::all(0);
+void BlackBorder::warp(const cv::Mat& in, cv::Mat& out, const cv::Matx23d& m, int interpolation,
+                       const cv::Scalar& black) const {
     cv::warpAffine(in, out, m, in.size(), interpolation, cv::BORDER_CONSTANT, black);
 }
 
-void ReplicateBorder::warp(const cv::Mat& in, cv::Mat& out, const cv::Matx23d& m, int interpolation) const {
+void ReplicateBorder::warp(const cv::Mat& in, cv::Mat& out, const cv::Matx23d& m, int interpolation,
+                           const cv::Scalar&) const {
     cv::warpAffine(in, out, m, in.size(), interpolation, cv::BORDER_REPLICATE);
 }
 
