@@ -16,6 +16,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include "aerostab_plugin.h"
+#include "planar_frames.hpp"
 
 namespace {
 
@@ -66,7 +67,7 @@ struct MoverClip {
 };
 
 aerostab_frame desc(cv::Mat& m, int64_t index) {
-    return aerostab_frame{m.cols, m.rows, static_cast<int32_t>(m.step), AEROSTAB_PIX_BGR24, m.data, index, index / 30.0};
+    return aerostab_frame{m.cols, m.rows, static_cast<int32_t>(m.step), AEROSTAB_PIX_BGR24, m.data, index, index / 30.0, {}, {}};
 }
 
 std::string temp_path(const char* name) { return std::string(testing::TempDir()) + name; }
@@ -86,7 +87,7 @@ std::vector<aerostab_object> objects(const aerostab_api* api, aerostab_instance*
     return v;
 }
 
-const aerostab_stream_info kInfo{MoverClip::W, MoverClip::H, AEROSTAB_PIX_BGR24, 30, 1, 50};
+const aerostab_stream_info kInfo{MoverClip::W, MoverClip::H, AEROSTAB_PIX_BGR24, 30, 1, 50, 0, 0};
 
 void pass1(const aerostab_api* api, aerostab_instance* inst, const MoverClip& clip) {
     ASSERT_EQ(api->begin_analysis(inst, &kInfo), AEROSTAB_OK) << api->last_error(inst);
@@ -231,6 +232,79 @@ TEST(PluginObjects, AfterStabilizationModeDetectsInPass2) {
     for (int k = 0; k < clip.n; ++k) {
         cv::Mat f = clip.frame(k), o(MoverClip::H, MoverClip::W, CV_8UC3);
         aerostab_frame di = desc(f, k), dout = desc(o, k);
+        ASSERT_EQ(api->render_frame(inst, &di, &dout), AEROSTAB_OK) << api->last_error(inst);
+    }
+    ASSERT_EQ(api->end_render(inst), AEROSTAB_OK);
+    int found = 0;
+    for (int k = 20; k < clip.n; ++k)
+        for (const aerostab_object& o : objects(api, inst, k, AEROSTAB_COORDS_INPUT))
+            for (int i = 0; i < 2; ++i) found += iou({o.x, o.y, o.w, o.h}, clip.vehicle_in_frame(i, k)) >= 0.2;
+    EXPECT_GE(found, 40);
+    api->destroy(inst);
+}
+
+// Planar frames: the boxes are drawn into Y and chroma alike (red: Cr high),
+// at the same places as on BGR frames.
+TEST(PluginObjects, PlanarFramesGetTheBoxesInEveryPlane) {
+    const aerostab_api* api = load();
+    ASSERT_NE(api, nullptr);
+    const MoverClip clip(50);
+    const std::string log = temp_path("objects_planar.log");
+    aerostab_instance* inst = api->create();
+    ASSERT_EQ(api->set_param(inst, "log", log.c_str()), AEROSTAB_OK);
+    ASSERT_EQ(api->set_param(inst, "detect", "integrated"), AEROSTAB_OK);
+    pass1(api, inst, clip);
+    api->destroy(inst);
+
+    inst = api->create();
+    ASSERT_EQ(api->set_param(inst, "log", log.c_str()), AEROSTAB_OK);
+    ASSERT_EQ(api->set_param(inst, "border", "black"), AEROSTAB_OK);
+    const aerostab_stream_info si = planar_test::info(MoverClip::W, MoverClip::H, AEROSTAB_PIX_YUV420P, 50);
+    ASSERT_EQ(api->begin_render(inst, &si), AEROSTAB_OK) << api->last_error(inst);
+    planar_test::Yuv in = planar_test::to_yuv420(clip.frame(40));
+    planar_test::Yuv plain = planar_test::like(in), drawn = planar_test::like(in);
+    aerostab_frame di = planar_test::desc(in, 40, 30.0), dp = planar_test::desc(plain, 40, 30.0),
+                   dd = planar_test::desc(drawn, 40, 30.0);
+    ASSERT_EQ(api->render_frame(inst, &di, &dp), AEROSTAB_OK) << api->last_error(inst);
+    ASSERT_EQ(api->set_param(inst, "draw_tracks", "1"), AEROSTAB_OK);
+    ASSERT_EQ(api->render_frame(inst, &di, &dd), AEROSTAB_OK) << api->last_error(inst);
+    const auto boxes = objects(api, inst, 40, AEROSTAB_COORDS_STABILIZED);
+    ASSERT_FALSE(boxes.empty());
+    ASSERT_EQ(api->end_render(inst), AEROSTAB_OK);
+    api->destroy(inst);
+    // What the overlay changed, per plane, lies on the boxes' outlines (and ids above them).
+    for (int i = 0; i < 3; ++i) {
+        const int sub = i ? 2 : 1;
+        cv::Mat changed = drawn.p[i] != plain.p[i];
+        ASSERT_GT(cv::countNonZero(changed), 20) << "plane " << i;
+        cv::Mat near = cv::Mat::zeros(changed.size(), CV_8U);
+        for (const aerostab_object& b : boxes)
+            cv::rectangle(near, cv::Rect(int(b.x / sub) - 3, int(b.y / sub) - 14 / sub, int(b.w / sub) + 7, int(b.h / sub) + 14 / sub + 4),
+                          cv::Scalar(255), -1);
+        cv::Mat outside = changed & ~near;
+        EXPECT_EQ(cv::countNonZero(outside), 0) << "plane " << i;
+    }
+    // Red: Cr is high on the drawn samples, Y and Cb low.
+    cv::Mat cr_red = drawn.p[2] > 200;
+    EXPECT_GT(cv::countNonZero(cr_red & (drawn.p[2] != plain.p[2])), 20);
+}
+
+// detect=after on planar frames: the detector runs on the rendered Y plane.
+TEST(PluginObjects, AfterStabilizationModeOnPlanarFrames) {
+    const aerostab_api* api = load();
+    ASSERT_NE(api, nullptr);
+    const MoverClip clip(50);
+    const std::string log = temp_path("objects_after_planar.log");
+    aerostab_instance* inst = api->create();
+    ASSERT_EQ(api->set_param(inst, "log", log.c_str()), AEROSTAB_OK);
+    ASSERT_EQ(api->set_param(inst, "detect", "after"), AEROSTAB_OK);
+    ASSERT_EQ(api->set_param(inst, "detect_registration", "similarity"), AEROSTAB_OK);
+    pass1(api, inst, clip);
+    const aerostab_stream_info si = planar_test::info(MoverClip::W, MoverClip::H, AEROSTAB_PIX_YUV420P, 50);
+    ASSERT_EQ(api->begin_render(inst, &si), AEROSTAB_OK) << api->last_error(inst);
+    for (int k = 0; k < clip.n; ++k) {
+        planar_test::Yuv in = planar_test::to_yuv420(clip.frame(k)), out = planar_test::like(in);
+        aerostab_frame di = planar_test::desc(in, k, 30.0), dout = planar_test::desc(out, k, 30.0);
         ASSERT_EQ(api->render_frame(inst, &di, &dout), AEROSTAB_OK) << api->last_error(inst);
     }
     ASSERT_EQ(api->end_render(inst), AEROSTAB_OK);

@@ -25,6 +25,13 @@
  * renders (frames 0, 1, 2, ... in order). get_objects() hands them out; it is
  * at the END of the function table (see "Extending the table" below).
  *
+ * Pixel formats: packed BGR24/RGBA32 (data, stride), and planar YUV
+ * (planes, plane_stride; appended after the first release): a host that
+ * decodes YUV video can hand its decoder's planes over as they are and
+ * encode what comes back, with no colour conversion either way. Ask
+ * supports_pixfmt() first (an older plugin has no planar formats). See
+ * "Planar frames" below for the plane geometry, range and chroma siting.
+ *
  * Extending the table: functions are only ever appended, and struct_size
  * says how many the plugin has. A host reads a member only when
  *   api->struct_size >= offsetof(aerostab_api, member) + sizeof(api->member)
@@ -57,9 +64,49 @@ typedef enum aerostab_status {
 } aerostab_status;
 
 typedef enum aerostab_pixfmt {
-    AEROSTAB_PIX_BGR24 = 1, /* 3 bytes per pixel, B G R */
-    AEROSTAB_PIX_RGBA32 = 2 /* 4 bytes per pixel, R G B A (alpha kept) */
+    AEROSTAB_PIX_BGR24 = 1,  /* packed: 3 bytes per pixel, B G R */
+    AEROSTAB_PIX_RGBA32 = 2, /* packed: 4 bytes per pixel, R G B A (alpha kept) */
+    /* ---- appended: planar Y, Cb (U), Cr (V), see "Planar frames" ---- */
+    AEROSTAB_PIX_YUV420P = 3,   /* 8-bit, chroma halved both ways (FFmpeg yuv420p, yuvj420p) */
+    AEROSTAB_PIX_YUV422P = 4,   /* 8-bit, chroma halved horizontally (yuv422p, yuvj422p) */
+    AEROSTAB_PIX_YUV444P = 5,   /* 8-bit, chroma at full resolution (yuv444p, yuvj444p) */
+    AEROSTAB_PIX_YUV420P10 = 6, /* 10-bit in 16-bit little-endian samples 0..1023 (yuv420p10le) */
+    AEROSTAB_PIX_YUV422P10 = 7, /* as above, 4:2:2 (yuv422p10le) */
+    AEROSTAB_PIX_YUV444P10 = 8  /* as above, 4:4:4 (yuv444p10le) */
 } aerostab_pixfmt;
+
+/*
+ * Planar frames (AEROSTAB_PIX_YUV*): planes[0] is Y (width x height samples),
+ * planes[1] Cb and planes[2] Cr, each of ceil(width / sx) x ceil(height / sy)
+ * samples (rounded up, as FFmpeg does: odd sizes keep their last column and
+ * row), sx = 2 for 4:2:0 and 4:2:2 else 1, sy = 2 for 4:2:0 else 1.
+ * plane_stride[i] is the byte distance between rows of plane i (>= its
+ * width times 1 or 2 bytes, even for 10-bit, whose planes must be 2-byte
+ * aligned). 10-bit samples are uint16_t in the machine's (little-endian)
+ * order holding 0..1023. `data` and `stride` are not read for these formats.
+ * The plugin warps each plane as it is, with no colour conversion, so the
+ * matrix (BT.601/709/2020), primaries and transfer do not matter to it and
+ * the host carries them from input to output itself. Two things do matter,
+ * given in the stream info: the range (what "black" is in the borders:
+ * limited Y=16, Cb=Cr=128; full Y=0, Cb=Cr=128; times 4 for 10-bit) and
+ * where the subsampled chroma samples sit on the luma grid, which decides
+ * how a rotation or zoom maps into the chroma plane.
+ */
+typedef enum aerostab_color_range {
+    AEROSTAB_RANGE_LIMITED = 0, /* "TV"/MPEG range, Y 16..235: the default */
+    AEROSTAB_RANGE_FULL = 1     /* "PC"/JPEG range, Y 0..255 (yuvj*) */
+} aerostab_color_range;
+
+/* Siting of 2x subsampled chroma samples (ITU-T H.273 chroma_sample_loc_type,
+ * FFmpeg's AVChromaLocation minus one). */
+typedef enum aerostab_chroma_siting {
+    AEROSTAB_CHROMA_LEFT = 0,        /* on even luma columns, vertically between rows: MPEG-2/H.264/HEVC default */
+    AEROSTAB_CHROMA_CENTER = 1,      /* between columns and rows: JPEG, MPEG-1 */
+    AEROSTAB_CHROMA_TOPLEFT = 2,     /* on even columns and rows */
+    AEROSTAB_CHROMA_TOP = 3,         /* between columns, on even rows */
+    AEROSTAB_CHROMA_BOTTOMLEFT = 4,  /* on even columns, on odd rows */
+    AEROSTAB_CHROMA_BOTTOM = 5       /* between columns, on odd rows */
+} aerostab_chroma_siting;
 
 typedef enum aerostab_param_type {
     AEROSTAB_PARAM_INT = 1,
@@ -87,17 +134,25 @@ typedef struct aerostab_stream_info {
     int32_t fps_num;     /* nominal frame rate, fps_num/fps_den; 0/0 if unknown */
     int32_t fps_den;
     int64_t frame_count; /* expected number of frames, or -1 if unknown */
+    /* ---- appended; read by the plugin ONLY when pixfmt is planar (a host of
+     * the first release, which sends packed formats only, has no such members) ---- */
+    int32_t color_range;   /* aerostab_color_range; 0 = limited */
+    int32_t chroma_siting; /* aerostab_chroma_siting; 0 = left (ignored for 4:4:4) */
 } aerostab_stream_info;
 
-/* One frame of packed pixels. The plugin never keeps the pointer. */
+/* One frame. The plugin never keeps the pointers. */
 typedef struct aerostab_frame {
     int32_t width;
     int32_t height;
-    int32_t stride;        /* bytes from one row to the next, >= width*bpp */
+    int32_t stride;        /* packed formats: bytes from one row to the next, >= width*bpp */
     aerostab_pixfmt pixfmt;
-    uint8_t *data;
+    uint8_t *data;         /* packed formats: the pixels; not read for planar formats */
     int64_t index;         /* 0-based position in the clip: frames are keyed by this */
     double timestamp;      /* seconds, informational only */
+    /* ---- appended; read by the plugin ONLY when pixfmt is planar (a host of
+     * the first release never sends those, so its shorter struct is safe) ---- */
+    uint8_t *planes[3];       /* Y, Cb, Cr (see "Planar frames") */
+    int32_t plane_stride[3];  /* bytes from one row of a plane to the next */
 } aerostab_frame;
 
 /* One tracked moving object in one frame (get_objects). */
@@ -137,7 +192,10 @@ typedef struct aerostab_api {
     aerostab_status (*set_param)(aerostab_instance *inst, const char *name, const char *value);
     /* Writes the current value as text, NUL-terminated; ERR_BAD_VALUE if buf is too small.
      * The read-only name "analysis_summary" gives, after end_analysis, one line on what
-     * pass 1 found (frames without an estimate and why, scene cuts, tracks). */
+     * pass 1 found (frames without an estimate and why, scene cuts, tracks).
+     * The read-only name "log_frames" gives, after end_analysis or begin_render, the
+     * number of frames in the log (pass 2 on its own: how many frames the host must
+     * meet; begin_render checks info->frame_count against it unless that is -1). */
     aerostab_status (*get_param)(aerostab_instance *inst, const char *name, char *buf, size_t buf_size);
 
     /* Pass 1. */
@@ -147,7 +205,10 @@ typedef struct aerostab_api {
 
     /* Pass 2. begin_render reads the log and plans the whole path. */
     aerostab_status (*begin_render)(aerostab_instance *inst, const aerostab_stream_info *info);
-    /* in and out have the stream's geometry and may not overlap; out->data is filled. */
+    /* in and out have the stream's geometry and may not overlap; out->data (or, planar,
+     * every out->planes[i]) is filled. With draw_tracks, planar frames get the boxes in
+     * Y, Cb and Cr (a red of BT.601 values: with a BT.709 or BT.2020 matrix it shows as
+     * a slightly different red). */
     aerostab_status (*render_frame)(aerostab_instance *inst, const aerostab_frame *in, aerostab_frame *out);
     aerostab_status (*end_render)(aerostab_instance *inst);
 
@@ -172,6 +233,10 @@ typedef struct aerostab_api {
      * parameters. */
     aerostab_status (*get_objects)(aerostab_instance *inst, int64_t frame, int32_t coords, aerostab_object *out,
                                    size_t capacity, size_t *count);
+
+    /* Nonzero when begin_analysis/begin_render accept `pixfmt` (an aerostab_pixfmt
+     * value). Without this member a plugin takes BGR24 and RGBA32 only. */
+    int32_t (*supports_pixfmt)(int32_t pixfmt);
 } aerostab_api;
 
 /* Nonzero when the plugin's table has `member` and it is not NULL. */

@@ -379,7 +379,7 @@ private:
             fail_locked("cannot create an aerostab instance");
             return false;
         }
-        aerostab_stream_info info{width_, height_, AEROSTAB_PIX_RGBA32, 0, 0, -1};
+        aerostab_stream_info info{width_, height_, AEROSTAB_PIX_RGBA32, 0, 0, -1, AEROSTAB_RANGE_LIMITED, AEROSTAB_CHROMA_LEFT};
         if (a->set_param(abi_, "log", path_.c_str()) != AEROSTAB_OK ||
             a->set_param(abi_, "detect", "integrated") != AEROSTAB_OK || a->begin_analysis(abi_, &info) != AEROSTAB_OK) {
             fail_locked(std::string("pass 1 cannot start: ") + a->last_error(abi_));
@@ -657,7 +657,7 @@ void load_render(Instance& in, const std::string& key, const AbiParams& params) 
     aerostab_status s = a->set_param(r.abi, "log", path.c_str());
     for (const auto& [k, v] : params)
         if (s == AEROSTAB_OK) s = a->set_param(r.abi, k.c_str(), v.c_str());
-    aerostab_stream_info info{in.width, in.height, AEROSTAB_PIX_RGBA32, 0, 0, -1};
+    aerostab_stream_info info{in.width, in.height, AEROSTAB_PIX_RGBA32, 0, 0, -1, AEROSTAB_RANGE_LIMITED, AEROSTAB_CHROMA_LEFT};
     if (s == AEROSTAB_OK) s = a->begin_render(r.abi, &info);
     if (s != AEROSTAB_OK) r.error = a->last_error(r.abi);
 }

@@ -4,6 +4,8 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <cstddef>
+#include <cstdint>
 #include <cstring>
 #include <fstream>
 #include <memory>
@@ -21,6 +23,7 @@
 #include "aerostab/analyzer.hpp"
 #include "aerostab/compensator.hpp"
 #include "aerostab/moving_objects.hpp"
+#include "aerostab/planar.hpp"
 #include "aerostab_plugin.h"
 #include "params.hpp"
 
@@ -32,6 +35,9 @@ struct aerostab_instance {
     std::string error;
     std::map<std::string, std::string> values = plugin::default_values();
     aerostab_stream_info info{};
+    // Planar formats: each plane's geometry (from the pixel format, range and siting of the pass).
+    std::vector<PlaneGeometry> planes;
+    bool full_range = false;
     std::unique_ptr<Analyzer> analyzer;
     int64_t queued = 0;  // frames pushed into the analyzer
     std::vector<double> times;  // host timestamp of each pushed frame
@@ -83,36 +89,122 @@ aerostab_status guarded(aerostab_instance* inst, F&& f) {
     }
 }
 
-int bytes_per_pixel(aerostab_pixfmt f) { return f == AEROSTAB_PIX_BGR24 ? 3 : f == AEROSTAB_PIX_RGBA32 ? 4 : 0; }
+// What a pixel format is: packed (bytes per pixel) or planar YUV (chroma
+// subsampling shifts, bits per sample). False for unknown values.
+struct PixelLayout {
+    bool planar = false;
+    int bytes_per_pixel = 0;  // packed
+    int shift_x = 0, shift_y = 0, bits = 8;  // planar
+};
 
-aerostab_status check_info(aerostab_instance* inst, const aerostab_stream_info* info) {
+bool pixel_layout(int32_t f, PixelLayout& p) {
+    p = PixelLayout{};
+    switch (f) {
+    case AEROSTAB_PIX_BGR24: p.bytes_per_pixel = 3; return true;
+    case AEROSTAB_PIX_RGBA32: p.bytes_per_pixel = 4; return true;
+    case AEROSTAB_PIX_YUV420P: p.planar = true; p.shift_x = p.shift_y = 1; return true;
+    case AEROSTAB_PIX_YUV422P: p.planar = true; p.shift_x = 1; return true;
+    case AEROSTAB_PIX_YUV444P: p.planar = true; return true;
+    case AEROSTAB_PIX_YUV420P10: p.planar = true; p.shift_x = p.shift_y = 1; p.bits = 10; return true;
+    case AEROSTAB_PIX_YUV422P10: p.planar = true; p.shift_x = 1; p.bits = 10; return true;
+    case AEROSTAB_PIX_YUV444P10: p.planar = true; p.bits = 10; return true;
+    default: return false;
+    }
+}
+
+// Checks the stream info and copies it to `out`. The members appended after
+// the first release are read only for planar formats: a host of that
+// release passes a shorter struct (and packed formats only).
+aerostab_status check_info(aerostab_instance* inst, const aerostab_stream_info* info, aerostab_stream_info& out) {
     if (!info) return fail(inst, AEROSTAB_ERR_INVALID_ARGUMENT, "NULL stream info");
     if (info->width < 1 || info->height < 1 || info->width > 32768 || info->height > 32768)
         return fail(inst, AEROSTAB_ERR_INVALID_ARGUMENT,
                     "frame size " + std::to_string(info->width) + "x" + std::to_string(info->height) + " unsupported");
-    if (!bytes_per_pixel(info->pixfmt)) return fail(inst, AEROSTAB_ERR_INVALID_ARGUMENT, "unsupported pixel format");
+    PixelLayout p;
+    if (!pixel_layout(info->pixfmt, p))
+        return fail(inst, AEROSTAB_ERR_INVALID_ARGUMENT, "unsupported pixel format " + std::to_string(info->pixfmt));
     if (info->fps_num < 0 || info->fps_den < 0) return fail(inst, AEROSTAB_ERR_INVALID_ARGUMENT, "negative frame rate");
+    out = aerostab_stream_info{};
+    std::memcpy(&out, info, offsetof(aerostab_stream_info, color_range));
+    if (p.planar) {
+        if (info->color_range != AEROSTAB_RANGE_LIMITED && info->color_range != AEROSTAB_RANGE_FULL)
+            return fail(inst, AEROSTAB_ERR_INVALID_ARGUMENT, "unknown colour range " + std::to_string(info->color_range));
+        if (info->chroma_siting < AEROSTAB_CHROMA_LEFT || info->chroma_siting > AEROSTAB_CHROMA_BOTTOM)
+            return fail(inst, AEROSTAB_ERR_INVALID_ARGUMENT, "unknown chroma siting " + std::to_string(info->chroma_siting));
+        out.color_range = info->color_range;
+        out.chroma_siting = info->chroma_siting;
+    }
     return AEROSTAB_OK;
+}
+
+// The pass's plane geometry (none for packed formats).
+void set_planes(aerostab_instance* inst) {
+    PixelLayout p;
+    pixel_layout(inst->info.pixfmt, p);
+    inst->planes.clear();
+    inst->full_range = p.planar && inst->info.color_range == AEROSTAB_RANGE_FULL;
+    if (!p.planar) return;
+    const auto g = yuv_planes(p.shift_x, p.shift_y, static_cast<ChromaSiting>(inst->info.chroma_siting),
+                              inst->full_range, p.bits);
+    inst->planes.assign(g.begin(), g.end());
 }
 
 aerostab_status check_frame(aerostab_instance* inst, const aerostab_frame* f, const char* which) {
     const std::string w = which;
     if (!f) return fail(inst, AEROSTAB_ERR_INVALID_ARGUMENT, "NULL " + w + " frame");
-    if (!f->data) return fail(inst, AEROSTAB_ERR_INVALID_ARGUMENT, w + " frame has no data");
+    if (f->pixfmt != inst->info.pixfmt)
+        return fail(inst, AEROSTAB_ERR_INVALID_ARGUMENT, w + " frame pixel format differs from the pass's");
     if (f->width != inst->info.width || f->height != inst->info.height)
         return fail(inst, AEROSTAB_ERR_INVALID_ARGUMENT,
                     w + " frame is " + std::to_string(f->width) + "x" + std::to_string(f->height) + ", the pass is " +
                         std::to_string(inst->info.width) + "x" + std::to_string(inst->info.height));
-    if (f->pixfmt != inst->info.pixfmt)
-        return fail(inst, AEROSTAB_ERR_INVALID_ARGUMENT, w + " frame pixel format differs from the pass's");
-    if (f->stride < f->width * bytes_per_pixel(f->pixfmt))
-        return fail(inst, AEROSTAB_ERR_INVALID_ARGUMENT, w + " frame stride is smaller than a row");
+    PixelLayout p;
+    pixel_layout(f->pixfmt, p);
+    if (!p.planar) {
+        if (!f->data) return fail(inst, AEROSTAB_ERR_INVALID_ARGUMENT, w + " frame has no data");
+        if (f->stride < f->width * p.bytes_per_pixel)
+            return fail(inst, AEROSTAB_ERR_INVALID_ARGUMENT, w + " frame stride is smaller than a row");
+        return AEROSTAB_OK;
+    }
+    const int bytes = p.bits > 8 ? 2 : 1;
+    for (size_t i = 0; i < 3; ++i) {
+        const std::string plane = w + " frame plane " + std::to_string(i);
+        if (!f->planes[i]) return fail(inst, AEROSTAB_ERR_INVALID_ARGUMENT, plane + " is NULL");
+        const cv::Size s = plane_size(f->width, f->height, inst->planes[i]);
+        if (f->plane_stride[i] < s.width * bytes)
+            return fail(inst, AEROSTAB_ERR_INVALID_ARGUMENT, plane + ": stride is smaller than a row");
+        // cv::Mat (and uint16_t access) need whole samples per row and aligned samples.
+        if (bytes == 2 && ((f->plane_stride[i] % 2) || (reinterpret_cast<uintptr_t>(f->planes[i]) % 2)))
+            return fail(inst, AEROSTAB_ERR_INVALID_ARGUMENT, plane + ": 10-bit planes need an even stride and 2-byte alignment");
+    }
     return AEROSTAB_OK;
 }
 
 cv::Mat wrap(const aerostab_frame* f) {
     return cv::Mat(f->height, f->width, f->pixfmt == AEROSTAB_PIX_BGR24 ? CV_8UC3 : CV_8UC4, f->data,
                    static_cast<size_t>(f->stride));
+}
+
+// The planes of a checked planar frame, as cv::Mat headers over the caller's memory.
+std::vector<cv::Mat> wrap_planes(const aerostab_instance* inst, const aerostab_frame* f) {
+    std::vector<cv::Mat> m(3);
+    for (size_t i = 0; i < 3; ++i) {
+        const PlaneGeometry& g = inst->planes[i];
+        const cv::Size s = plane_size(f->width, f->height, g);
+        m[i] = cv::Mat(s, g.bits > 8 ? CV_16UC1 : CV_8UC1, f->planes[i], static_cast<size_t>(f->plane_stride[i]));
+    }
+    return m;
+}
+
+// Bytes a frame's pixels span (per plane for planar frames), for the overlap check.
+std::vector<std::pair<const uint8_t*, const uint8_t*>> spans(const aerostab_instance* inst, const aerostab_frame* f) {
+    std::vector<std::pair<const uint8_t*, const uint8_t*>> r;
+    if (inst->planes.empty()) {
+        r.emplace_back(f->data, f->data + static_cast<size_t>(f->stride) * f->height);
+        return r;
+    }
+    for (const cv::Mat& m : wrap_planes(inst, f)) r.emplace_back(m.datastart, m.dataend);
+    return r;
 }
 
 // A box (edge convention) through a similarity of a w x h frame: the box
@@ -177,9 +269,8 @@ void finish_after(aerostab_instance* inst) {
     inst->after_done = true;
 }
 
-// Red boxes with their ids, as in the paper's figures.
-void draw_objects(cv::Mat& dst, const std::vector<std::pair<int, cv::Rect2d>>& boxes, bool rgba) {
-    const cv::Scalar red = rgba ? cv::Scalar(255, 0, 0, 255) : cv::Scalar(0, 0, 255);
+// Boxes with their ids in `colour`, as in the paper's figures (red).
+void draw_objects(cv::Mat& dst, const std::vector<std::pair<int, cv::Rect2d>>& boxes, const cv::Scalar& red) {
     const int t = std::max(1, dst.rows / 540);
     for (const auto& [id, b] : boxes) {
         const cv::Rect r(static_cast<int>(std::lround(b.x)), static_cast<int>(std::lround(b.y)),
@@ -187,6 +278,29 @@ void draw_objects(cv::Mat& dst, const std::vector<std::pair<int, cv::Rect2d>>& b
         cv::rectangle(dst, r, red, t);
         cv::putText(dst, std::to_string(id), cv::Point(r.x, std::max(8 * t, r.y - 2)), cv::FONT_HERSHEY_SIMPLEX, 0.35 * t,
                     red, 1, cv::LINE_AA);
+    }
+}
+
+// The same boxes on a planar frame: drawn once into a luma-sized mask, which
+// each plane takes at its own resolution (a chroma sample is painted when
+// any luma pixel it stands for is), so Y and chroma stay aligned.
+void draw_objects_planar(std::vector<cv::Mat>& planes, const std::vector<PlaneGeometry>& geometry, bool full_range,
+                         const std::vector<std::pair<int, cv::Rect2d>>& boxes) {
+    if (boxes.empty()) return;
+    cv::Mat mask = cv::Mat::zeros(planes[0].size(), CV_8U);
+    draw_objects(mask, boxes, cv::Scalar(255));
+    // Red (R=255, G=B=0) in BT.601 Y'CbCr, 8-bit limited / full range.
+    const double limited[3] = {81, 90, 240}, full[3] = {76, 85, 255};
+    cv::Mat sub;
+    for (size_t i = 0; i < planes.size(); ++i) {
+        const PlaneGeometry& g = geometry[i];
+        const double v = (full_range ? full[i] : limited[i]) * (1 << (g.bits - 8));
+        if (planes[i].size() == mask.size()) {
+            planes[i].setTo(cv::Scalar(v), mask);
+            continue;
+        }
+        cv::resize(mask, sub, planes[i].size(), 0, 0, cv::INTER_AREA);
+        planes[i].setTo(cv::Scalar(v), sub);
     }
 }
 
@@ -278,6 +392,13 @@ std::string analysis_summary(const AnalysisLog& log) {
 aerostab_status api_get_param(aerostab_instance* inst, const char* name, char* buf, size_t size) {
     return guarded(inst, [&] {
         if (!name || !buf) return fail(inst, AEROSTAB_ERR_INVALID_ARGUMENT, "NULL parameter name or buffer");
+        if (std::strcmp(name, "log_frames") == 0) {
+            if (!inst->have_log) return fail(inst, AEROSTAB_ERR_STATE, "no log yet: log_frames comes after end_analysis or begin_render");
+            const std::string text = std::to_string(inst->log.frames.size());
+            if (text.size() + 1 > size) return fail(inst, AEROSTAB_ERR_BAD_VALUE, "buffer too small");
+            std::memcpy(buf, text.c_str(), text.size() + 1);
+            return AEROSTAB_OK;
+        }
         if (std::strcmp(name, "analysis_summary") == 0) {
             if (!inst->have_log) return fail(inst, AEROSTAB_ERR_STATE, "no analysis yet: analysis_summary comes after end_analysis");
             const std::string text = analysis_summary(inst->log);
@@ -298,7 +419,8 @@ aerostab_status api_begin_analysis(aerostab_instance* inst, const aerostab_strea
     return guarded(inst, [&] {
         if (inst->state != aerostab_instance::State::Idle)
             return fail(inst, AEROSTAB_ERR_STATE, "begin_analysis during another pass");
-        if (aerostab_status s = check_info(inst, info)) return s;
+        aerostab_stream_info si;
+        if (aerostab_status s = check_info(inst, info, si)) return s;
         if (inst->values.at("log").empty())
             return fail(inst, AEROSTAB_ERR_INVALID_ARGUMENT, "parameter 'log' (the log path) is not set");
         const AnalysisParams ap = plugin::analysis_params(inst->values);
@@ -307,7 +429,8 @@ aerostab_status api_begin_analysis(aerostab_instance* inst, const aerostab_strea
         } catch (const std::invalid_argument& e) {
             return fail(inst, AEROSTAB_ERR_BAD_VALUE, e.what());
         }
-        inst->info = *info;
+        inst->info = si;
+        set_planes(inst);
         inst->queued = 0;
         inst->times.clear();
         inst->log = AnalysisLog{};
@@ -335,7 +458,13 @@ aerostab_status api_analyze_frame(aerostab_instance* inst, const aerostab_frame*
             return fail(inst, AEROSTAB_ERR_INVALID_ARGUMENT,
                         "frames must be analysed in order: got index " + std::to_string(frame->index) + ", expected " +
                             std::to_string(inst->queued));
-        inst->analyzer->push(wrap(frame));
+        if (inst->planes.empty()) {
+            inst->analyzer->push(wrap(frame));
+        } else {
+            // Y is the grey image: no colour conversion (levels only, see luma_to_grey).
+            const cv::Mat y = wrap_planes(inst, frame)[0];
+            inst->analyzer->push(luma_to_grey(y, inst->full_range, inst->planes[0].bits));
+        }
         inst->times.push_back(frame->timestamp);
         ++inst->queued;
         collect(inst, false);
@@ -405,7 +534,8 @@ aerostab_status api_begin_render(aerostab_instance* inst, const aerostab_stream_
     return guarded(inst, [&] {
         if (inst->state != aerostab_instance::State::Idle)
             return fail(inst, AEROSTAB_ERR_STATE, "begin_render during another pass");
-        if (aerostab_status s = check_info(inst, info)) return s;
+        aerostab_stream_info si;
+        if (aerostab_status s = check_info(inst, info, si)) return s;
         const std::string path = inst->values.at("log");
         if (path.empty()) return fail(inst, AEROSTAB_ERR_INVALID_ARGUMENT, "parameter 'log' (the log path) is not set");
         std::ifstream in(path, std::ios::binary);
@@ -453,7 +583,8 @@ aerostab_status api_begin_render(aerostab_instance* inst, const aerostab_stream_
         }
         inst->log = std::move(log);
         inst->have_log = true;
-        inst->info = *info;
+        inst->info = si;
+        set_planes(inst);
         inst->state = aerostab_instance::State::Rendering;
         return AEROSTAB_OK;
     });
@@ -465,19 +596,40 @@ aerostab_status api_render_frame(aerostab_instance* inst, const aerostab_frame* 
             return fail(inst, AEROSTAB_ERR_STATE, "render_frame outside begin_render/end_render");
         if (aerostab_status s = check_frame(inst, in, "input")) return s;
         if (aerostab_status s = check_frame(inst, out, "output")) return s;
-        const size_t in_bytes = static_cast<size_t>(in->stride) * in->height;
-        const size_t out_bytes = static_cast<size_t>(out->stride) * out->height;
-        if (in->data < out->data + out_bytes && out->data < in->data + in_bytes)
-            return fail(inst, AEROSTAB_ERR_INVALID_ARGUMENT, "input and output frames overlap");
-        cv::Mat src = wrap(in), dst = wrap(out);
+        for (const auto& a : spans(inst, in))
+            for (const auto& b : spans(inst, out))
+                if (a.first < b.second && b.first < a.second)
+                    return fail(inst, AEROSTAB_ERR_INVALID_ARGUMENT, "input and output frames overlap");
+        const bool planar = !inst->planes.empty();
+        cv::Mat src, dst;
+        std::vector<cv::Mat> src_planes, dst_planes;
+        if (planar) {
+            src_planes = wrap_planes(inst, in);
+            dst_planes = wrap_planes(inst, out);
+        } else {
+            src = wrap(in);
+            dst = wrap(out);
+        }
         if (in->index < 0 || in->index >= inst->compensator->frame_count()) {
-            src.copyTo(dst);  // never garbage: the frame passes through unchanged
+            // never garbage: the frame passes through unchanged
+            if (planar)
+                for (size_t i = 0; i < src_planes.size(); ++i) src_planes[i].copyTo(dst_planes[i]);
+            else
+                src.copyTo(dst);
             return fail(inst, AEROSTAB_ERR_LOG,
                         "frame " + std::to_string(in->index) + " is not in the log (" +
                             std::to_string(inst->compensator->frame_count()) + " frames); passed through unchanged");
         }
-        inst->compensator->render(src, dst, in->index);
-        if (inst->after && !inst->after_done) inst->after->push(dst, in->index);  // before anything is drawn on it
+        if (planar)
+            inst->compensator->render_planes(src_planes, dst_planes, inst->planes, in->index);
+        else
+            inst->compensator->render(src, dst, in->index);
+        if (inst->after && !inst->after_done) {  // before anything is drawn on it
+            if (planar)
+                inst->after->push(luma_to_grey(dst_planes[0], inst->full_range, inst->planes[0].bits), in->index);
+            else
+                inst->after->push(dst, in->index);
+        }
         if (inst->values.at("draw_tracks") == "1") {
             std::vector<std::pair<int, cv::Rect2d>> boxes;
             if (inst->after) {
@@ -490,7 +642,11 @@ aerostab_status api_render_frame(aerostab_instance* inst, const aerostab_frame* 
                 for (const auto& o : inst->log.frames[static_cast<size_t>(in->index)].objects)
                     boxes.emplace_back(o.track_id, map_box(o.x, o.y, o.w, o.h, c, in->width, in->height));
             }
-            draw_objects(dst, boxes, in->pixfmt == AEROSTAB_PIX_RGBA32);
+            if (planar)
+                draw_objects_planar(dst_planes, inst->planes, inst->full_range, boxes);
+            else
+                draw_objects(dst, boxes,
+                             in->pixfmt == AEROSTAB_PIX_RGBA32 ? cv::Scalar(255, 0, 0, 255) : cv::Scalar(0, 0, 255));
         }
         return AEROSTAB_OK;
     });
@@ -569,6 +725,11 @@ aerostab_status api_get_objects(aerostab_instance* inst, int64_t frame, int32_t 
     });
 }
 
+int32_t api_supports_pixfmt(int32_t pixfmt) {
+    PixelLayout p;
+    return pixel_layout(pixfmt, p) ? 1 : 0;
+}
+
 const char* api_last_error(const aerostab_instance* inst) {
     if (inst && live(inst)) return inst->error.c_str();
     return g_error.c_str();
@@ -578,7 +739,7 @@ const aerostab_api kApi = {
     AEROSTAB_ABI_VERSION, sizeof(aerostab_api), api_version_string, api_create,       api_destroy,
     api_param_count,      api_param_info,       api_set_param,      api_get_param,    api_begin_analysis,
     api_analyze_frame,    api_end_analysis,     api_begin_render,   api_render_frame, api_end_render,
-    api_last_error,       api_get_objects,
+    api_last_error,       api_get_objects,      api_supports_pixfmt,
 };
 
 }  // namespace
