@@ -11,6 +11,7 @@
 
 #include <algorithm>
 #include <cerrno>
+#include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <cstring>
@@ -50,12 +51,44 @@ std::string av_error_text(int err) {
 }
 
 AVPixelFormat to_av(PixelFormat f) {
-    return f == PixelFormat::BGR24 ? AV_PIX_FMT_BGR24 : AV_PIX_FMT_RGBA;
+    switch (f) {
+    case PixelFormat::BGR24: return AV_PIX_FMT_BGR24;
+    case PixelFormat::RGBA32: return AV_PIX_FMT_RGBA;
+    case PixelFormat::YUV420P: return AV_PIX_FMT_YUV420P;
+    case PixelFormat::YUV422P: return AV_PIX_FMT_YUV422P;
+    case PixelFormat::YUV444P: return AV_PIX_FMT_YUV444P;
+    case PixelFormat::YUV420P10: return AV_PIX_FMT_YUV420P10LE;
+    case PixelFormat::YUV422P10: return AV_PIX_FMT_YUV422P10LE;
+    case PixelFormat::YUV444P10: return AV_PIX_FMT_YUV444P10LE;
+    }
+    return AV_PIX_FMT_NONE;
+}
+
+// The planar PixelFormat of an FFmpeg format (yuvj* included), if there is one.
+bool from_av(AVPixelFormat f, PixelFormat& out) {
+    switch (f) {
+    case AV_PIX_FMT_YUV420P: case AV_PIX_FMT_YUVJ420P: out = PixelFormat::YUV420P; return true;
+    case AV_PIX_FMT_YUV422P: case AV_PIX_FMT_YUVJ422P: out = PixelFormat::YUV422P; return true;
+    case AV_PIX_FMT_YUV444P: case AV_PIX_FMT_YUVJ444P: out = PixelFormat::YUV444P; return true;
+    case AV_PIX_FMT_YUV420P10LE: out = PixelFormat::YUV420P10; return true;
+    case AV_PIX_FMT_YUV422P10LE: out = PixelFormat::YUV422P10; return true;
+    case AV_PIX_FMT_YUV444P10LE: out = PixelFormat::YUV444P10; return true;
+    default: return false;
+    }
+}
+
+double seconds_since(std::chrono::steady_clock::time_point t0) {
+    return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 }
 
 int bytes_per_pixel(PixelFormat f) { return f == PixelFormat::BGR24 ? 3 : 4; }
 
 bool valid(AVRational r) { return r.num > 0 && r.den > 0; }
+
+bool is_jpeg_format(AVPixelFormat f) {
+    return f == AV_PIX_FMT_YUVJ420P || f == AV_PIX_FMT_YUVJ422P || f == AV_PIX_FMT_YUVJ444P ||
+           f == AV_PIX_FMT_YUVJ440P || f == AV_PIX_FMT_YUVJ411P;
+}
 
 // Matrix assumed for a stream that does not say: what most players do
 // (BT.709 for HD, BT.601 for SD). swscale alone would always assume BT.601.
@@ -97,6 +130,26 @@ const int kWriterSwsFlags = SWS_AREA | SWS_ACCURATE_RND | SWS_FULL_CHR_H_INP;
 
 }  // namespace
 
+bool planar_layout(PixelFormat f, PlanarLayout& out) {
+    out = PlanarLayout{};
+    switch (f) {
+    case PixelFormat::BGR24:
+    case PixelFormat::RGBA32: return false;
+    case PixelFormat::YUV420P: out.shift_x = out.shift_y = 1; return true;
+    case PixelFormat::YUV422P: out.shift_x = 1; return true;
+    case PixelFormat::YUV444P: return true;
+    case PixelFormat::YUV420P10: out.shift_x = out.shift_y = 1; out.bytes = 2; return true;
+    case PixelFormat::YUV422P10: out.shift_x = 1; out.bytes = 2; return true;
+    case PixelFormat::YUV444P10: out.bytes = 2; return true;
+    }
+    return false;
+}
+
+const char* pixel_format_name(PixelFormat f) {
+    const char* n = av_get_pix_fmt_name(to_av(f));
+    return n ? n : "?";
+}
+
 // ---------------------------------------------------------------------------
 // VideoReader
 // ---------------------------------------------------------------------------
@@ -112,6 +165,8 @@ struct VideoReader::Impl {
     int stream_index = -1;
     VideoInfo info;
     std::vector<std::string> warnings;
+    std::vector<PixelFormat> planar_ok;  // planar formats the caller takes as they are
+    double convert_seconds = 0.0;
 
     // sws state that sws_setColorspaceDetails was last given
     const SwsContext* sws_configured = nullptr;
@@ -143,6 +198,7 @@ struct VideoReader::Impl {
     void open();
     bool read(Frame& out);
     void convert(Frame& out);
+    void deliver_planar(Frame& out);
 };
 
 void VideoReader::Impl::open() {
@@ -248,9 +304,93 @@ void VideoReader::Impl::open() {
     info.color_range = par->color_range;
     info.color_primaries = par->color_primaries;
     info.color_trc = par->color_trc;
+    info.chroma_location = par->chroma_location;
+    const AVPixelFormat pf = AVPixelFormat(par->format);
+    const char* pf_name = av_get_pix_fmt_name(pf);
+    info.pix_fmt_name = pf_name ? pf_name : "";
+    if (is_jpeg_format(pf)) info.color_range = AVCOL_RANGE_JPEG;
+    PixelFormat native;
+    if (from_av(pf, native)) {
+        info.native_format = native;
+        if (std::find(planar_ok.begin(), planar_ok.end(), native) != planar_ok.end()) format = native;
+    }
+}
+
+// Planar output: the decoder's frame itself when it already has the format
+// and size asked for (no copy; `out` keeps a reference to it), else a
+// conversion into a buffer of our own.
+void VideoReader::Impl::deliver_planar(Frame& out) {
+    PlanarLayout l;
+    planar_layout(format, l);
+    out.width = info.width;
+    out.height = info.height;
+    out.stride = 0;
+    out.format = format;
+    out.data.clear();
+    PixelFormat got;
+    const bool same = from_av(AVPixelFormat(frame->format), got) && got == format && frame->width == info.width &&
+                      frame->height == info.height && frame->linesize[0] > 0 && frame->linesize[1] > 0 &&
+                      frame->linesize[2] > 0;
+    if (same) {
+        AVFrame* ref = av_frame_alloc();
+        if (!ref) fail("cannot decode", path, AVERROR(ENOMEM), "av_frame_alloc");
+        av_frame_move_ref(ref, frame);
+        for (int i = 0; i < 3; ++i) {
+            out.planes[i] = ref->data[i];
+            out.plane_stride[i] = ref->linesize[i];
+        }
+        out.owner = std::shared_ptr<const void>(ref, [](const void* p) {
+            AVFrame* f = static_cast<AVFrame*>(const_cast<void*>(p));
+            av_frame_free(&f);
+        });
+        return;
+    }
+    if ((frame->width != info.width || frame->height != info.height) && !warned_resize) {
+        warned_resize = true;
+        warn("frame " + std::to_string(next_index) + ": size changed to " + std::to_string(frame->width) + "x" +
+             std::to_string(frame->height) + "; frames are scaled to " + std::to_string(info.width) + "x" +
+             std::to_string(info.height));
+    }
+    bool full = frame->color_range == AVCOL_RANGE_JPEG;
+    const AVPixelFormat src = dejpeg(AVPixelFormat(frame->format), full);
+    const AVPixFmtDescriptor* desc = av_pix_fmt_desc_get(src);
+    if (!desc) throw Error("frame of '" + path + "' has an unknown pixel format (av_pix_fmt_desc_get)");
+    const auto t0 = std::chrono::steady_clock::now();
+    sws = sws_getCachedContext(sws, frame->width, frame->height, src, info.width, info.height, to_av(format),
+                               kReaderResizeSwsFlags, nullptr, nullptr, nullptr);
+    if (!sws)
+        throw Error("cannot convert the pixel format " + std::string(desc->name) + " of '" + path +
+                    "' (sws_getCachedContext)");
+    // The stream's range is what the caller was told: keep the samples in it.
+    const int range = info.color_range == AVCOL_RANGE_JPEG ? 1 : 0;
+    const int matrix = matrix_or_guess(frame->colorspace, info.height);
+    sws_setColorspaceDetails(sws, sws_getCoefficients(matrix), full ? 1 : 0, sws_getCoefficients(matrix), range, 0,
+                             1 << 16, 1 << 16);
+    sws_configured = nullptr;  // the packed path must set its own details again
+    const int cw = (info.width + (1 << l.shift_x) - 1) >> l.shift_x;
+    const int ch = (info.height + (1 << l.shift_y) - 1) >> l.shift_y;
+    // 32-byte aligned rows, as FFmpeg's own frames.
+    const int ys = (info.width * l.bytes + 31) & ~31, cs = (cw * l.bytes + 31) & ~31;
+    auto buf = std::make_shared<std::vector<uint8_t>>(size_t(ys) * info.height + 2 * size_t(cs) * ch + 64);
+    uint8_t* base = reinterpret_cast<uint8_t*>((reinterpret_cast<uintptr_t>(buf->data()) + 31) & ~uintptr_t(31));
+    uint8_t* dst[4] = {base, base + size_t(ys) * info.height, base + size_t(ys) * info.height + size_t(cs) * ch, nullptr};
+    int dst_linesize[4] = {ys, cs, cs, 0};
+    const int h = sws_scale(sws, frame->data, frame->linesize, 0, frame->height, dst, dst_linesize);
+    if (h <= 0) throw Error("cannot convert a frame of '" + path + "' (sws_scale)");
+    convert_seconds += seconds_since(t0);
+    for (int i = 0; i < 3; ++i) {
+        out.planes[i] = dst[i];
+        out.plane_stride[i] = dst_linesize[i];
+    }
+    out.owner = buf;
 }
 
 void VideoReader::Impl::convert(Frame& out) {
+    if (is_planar(format)) {
+        deliver_planar(out);
+        return;
+    }
+    const auto t0 = std::chrono::steady_clock::now();
     bool full = frame->color_range == AVCOL_RANGE_JPEG;
     const AVPixelFormat src = dejpeg(AVPixelFormat(frame->format), full);
     const AVPixFmtDescriptor* desc = av_pix_fmt_desc_get(src);
@@ -299,6 +439,12 @@ void VideoReader::Impl::convert(Frame& out) {
     int dst_linesize[4] = {out.stride, 0, 0, 0};
     const int h = sws_scale(sws, frame->data, frame->linesize, 0, frame->height, dst_data, dst_linesize);
     if (h <= 0) throw Error("cannot convert a frame of '" + path + "' (sws_scale)");
+    for (int i = 0; i < 3; ++i) {
+        out.planes[i] = nullptr;
+        out.plane_stride[i] = 0;
+    }
+    out.owner.reset();
+    convert_seconds += seconds_since(t0);
 }
 
 bool VideoReader::Impl::read(Frame& out) {
@@ -309,9 +455,9 @@ bool VideoReader::Impl::read(Frame& out) {
             decode_errors = 0;
             if (frame->decode_error_flags || (frame->flags & AV_FRAME_FLAG_CORRUPT))
                 warn("frame " + std::to_string(next_index) + ": decoded with errors (concealed)");
-            convert(out);
             int64_t pts = frame->best_effort_timestamp;
-            int64_t dur = frame->pkt_duration;
+            const int64_t dur = frame->pkt_duration;
+            convert(out);  // may take the frame's buffers (planar output): read nothing of it after this
             if (pts == AV_NOPTS_VALUE) {
                 // No timestamp at all: continue from the previous frame.
                 int64_t step = last_duration;
@@ -384,11 +530,17 @@ bool VideoReader::Impl::read(Frame& out) {
     }
 }
 
-VideoReader::VideoReader(const std::string& path, PixelFormat format) : impl_(new Impl) {
+VideoReader::VideoReader(const std::string& path, PixelFormat format, const std::vector<PixelFormat>& planar)
+    : impl_(new Impl) {
     impl_->path = path;
     impl_->format = format;
+    impl_->planar_ok = planar;
     impl_->open();
 }
+
+PixelFormat VideoReader::format() const { return impl_->format; }
+
+double VideoReader::convert_seconds() const { return impl_->convert_seconds; }
 
 VideoReader::~VideoReader() = default;
 
@@ -408,9 +560,12 @@ struct VideoWriter::Impl {
     AVFormatContext* oc = nullptr;
     AVCodecContext* enc = nullptr;
     AVStream* vst = nullptr;
-    SwsContext* sws = nullptr;
-    AVFrame* frame = nullptr;
+    SwsContext* sws = nullptr;   // input -> encoder format, when they differ
+    AVFrame* frame = nullptr;    // the encoder's input
+    AVFrame* staging = nullptr;  // planar input in another format than the encoder's (converted by sws)
     AVPacket* pkt = nullptr;
+    std::vector<std::string> warnings;
+    double convert_seconds = 0.0;
     bool header_written = false;
     bool finished = false;
     int64_t last_pts = AV_NOPTS_VALUE;
@@ -434,13 +589,17 @@ struct VideoWriter::Impl {
         avformat_close_input(&ia);
         sws_freeContext(sws);
         av_frame_free(&frame);
+        av_frame_free(&staging);
         av_packet_free(&pkt);
         av_packet_free(&apkt);
         avcodec_free_context(&enc);
     }
 
     void open();
+    int open_encoder(const AVCodec* codec, AVPixelFormat pix_fmt);
     void open_audio();
+    void writable(AVFrame* f);
+    void send(int64_t pts, int64_t duration);
     void encode(const AVFrame* f);
     void copy_audio(int64_t until, AVRational tb, bool all);
     void check_io(const char* call) {
@@ -474,37 +633,30 @@ void VideoWriter::Impl::open() {
     vst = avformat_new_stream(oc, nullptr);
     if (!vst) fail("cannot write", path, AVERROR(ENOMEM), "avformat_new_stream");
 
-    enc = avcodec_alloc_context3(codec);
-    if (!enc) fail("cannot write", path, AVERROR(ENOMEM), "avcodec_alloc_context3");
     const AVRational tb{opt.time_base.num, opt.time_base.den};
     const AVRational fr{opt.frame_rate.num, opt.frame_rate.den};
-    enc->width = opt.width;
-    enc->height = opt.height;
-    // 4:2:0 needs even sizes; odd sizes are coded 4:4:4 to keep the exact size
-    // (see media.hpp).
-    const bool odd = (opt.width % 2) || (opt.height % 2);
-    enc->pix_fmt = odd ? AV_PIX_FMT_YUV444P : AV_PIX_FMT_YUV420P;
-    enc->time_base = tb;  // the input's time base: pts pass through unchanged
-    if (valid(fr)) enc->framerate = fr;
     AVRational sar{opt.sample_aspect_ratio.num, opt.sample_aspect_ratio.den};
-    if (valid(sar)) enc->sample_aspect_ratio = sar;
     const int matrix = matrix_or_guess(opt.color_space, opt.height);
     const bool full = opt.color_range == AVCOL_RANGE_JPEG;
-    enc->colorspace = AVColorSpace(matrix);
-    enc->color_range = full ? AVCOL_RANGE_JPEG : AVCOL_RANGE_MPEG;
-    if (opt.color_primaries >= 0 && opt.color_primaries < AVCOL_PRI_NB)
-        enc->color_primaries = AVColorPrimaries(opt.color_primaries);
-    if (opt.color_trc >= 0 && opt.color_trc < AVCOL_TRC_NB)
-        enc->color_trc = AVColorTransferCharacteristic(opt.color_trc);
-    if (oc->oformat->flags & AVFMT_GLOBALHEADER) enc->flags |= AV_CODEC_FLAG_GLOBAL_HEADER;
-    enc->thread_count = 0;
-
-    ret = av_opt_set(enc->priv_data, "preset", opt.preset.c_str(), 0);
-    if (ret < 0) fail_msg("cannot write", path, "unknown x264 preset '" + opt.preset + "'", "av_opt_set");
-    ret = av_opt_set_double(enc->priv_data, "crf", opt.crf, 0);
-    if (ret < 0) fail("cannot write", path, ret, "av_opt_set(crf)");
-
-    ret = avcodec_open2(enc, codec, nullptr);
+    // 4:2:0 needs even sizes (4:2:2 an even width); other sizes are coded 4:4:4
+    // to keep the exact size (see media.hpp). Planar input keeps its own
+    // chroma format and depth when it can.
+    PlanarLayout pl;
+    const bool planar = planar_layout(opt.format, pl);
+    int sx = planar ? pl.shift_x : 1, sy = planar ? pl.shift_y : 1;
+    if ((sx && opt.width % 2) || (sy && opt.height % 2)) sx = sy = 0;
+    const AVPixelFormat by_chroma[2][3] = {{AV_PIX_FMT_YUV444P, AV_PIX_FMT_YUV422P, AV_PIX_FMT_YUV420P},
+                                           {AV_PIX_FMT_YUV444P10LE, AV_PIX_FMT_YUV422P10LE, AV_PIX_FMT_YUV420P10LE}};
+    const int chroma = sx && sy ? 2 : sx ? 1 : 0;
+    const bool deep = planar && pl.bytes == 2;
+    ret = open_encoder(codec, by_chroma[deep][chroma]);
+    if (ret < 0 && deep) {
+        // A libx264 built for 8 bits only (x264 --bit-depth=8): keep going in 8 bits.
+        warnings.push_back(std::string("libx264 cannot encode ") + av_get_pix_fmt_name(by_chroma[1][chroma]) +
+                           " here (" + av_error_text(ret) + "); the output is 8-bit " +
+                           av_get_pix_fmt_name(by_chroma[0][chroma]));
+        ret = open_encoder(codec, by_chroma[0][chroma]);
+    }
     if (ret < 0) fail("cannot open the libx264 encoder for", path, ret, "avcodec_open2");
 
     ret = avcodec_parameters_from_context(vst->codecpar, enc);
@@ -530,11 +682,28 @@ void VideoWriter::Impl::open() {
     ret = av_frame_get_buffer(frame, 0);
     if (ret < 0) fail("cannot write", path, ret, "av_frame_get_buffer");
 
-    sws = sws_getContext(opt.width, opt.height, to_av(opt.format), opt.width, opt.height, enc->pix_fmt, kWriterSwsFlags,
-                         nullptr, nullptr, nullptr);
-    if (!sws) fail_msg("cannot write", path, "no RGB to YUV conversion", "sws_getContext");
-    sws_setColorspaceDetails(sws, sws_getCoefficients(SWS_CS_DEFAULT), 1, sws_getCoefficients(matrix), full ? 1 : 0,
-                             0, 1 << 16, 1 << 16);
+    if (!planar) {
+        sws = sws_getContext(opt.width, opt.height, to_av(opt.format), opt.width, opt.height, enc->pix_fmt,
+                             kWriterSwsFlags, nullptr, nullptr, nullptr);
+        if (!sws) fail_msg("cannot write", path, "no RGB to YUV conversion", "sws_getContext");
+        sws_setColorspaceDetails(sws, sws_getCoefficients(SWS_CS_DEFAULT), 1, sws_getCoefficients(matrix),
+                                 full ? 1 : 0, 0, 1 << 16, 1 << 16);
+    } else if (to_av(opt.format) != enc->pix_fmt) {
+        // Planar input the encoder cannot take as it is (odd size, no 10-bit):
+        // the caller renders into `staging`, converted YUV -> YUV in the same range.
+        staging = av_frame_alloc();
+        if (!staging) fail("cannot write", path, AVERROR(ENOMEM), "av_frame_alloc");
+        staging->format = to_av(opt.format);
+        staging->width = opt.width;
+        staging->height = opt.height;
+        ret = av_frame_get_buffer(staging, 0);
+        if (ret < 0) fail("cannot write", path, ret, "av_frame_get_buffer");
+        sws = sws_getContext(opt.width, opt.height, to_av(opt.format), opt.width, opt.height, enc->pix_fmt,
+                             SWS_BICUBIC | SWS_ACCURATE_RND | SWS_FULL_CHR_H_INP, nullptr, nullptr, nullptr);
+        if (!sws) fail_msg("cannot write", path, "no conversion to the encoder's pixel format", "sws_getContext");
+        sws_setColorspaceDetails(sws, sws_getCoefficients(matrix), full ? 1 : 0, sws_getCoefficients(matrix),
+                                 full ? 1 : 0, 0, 1 << 16, 1 << 16);
+    }
 
     if (valid(fr)) default_duration = av_rescale_q(1, av_inv_q(fr), tb);
 
@@ -555,6 +724,69 @@ void VideoWriter::Impl::open() {
     if (ret < 0) fail("cannot write", path, ret, "avformat_write_header");
     header_written = true;
     check_io("avformat_write_header");
+}
+
+// A fresh libx264 context for pix_fmt with every option set, opened; returns
+// avcodec_open2's result (the context is kept only on success).
+int VideoWriter::Impl::open_encoder(const AVCodec* codec, AVPixelFormat pix_fmt) {
+    avcodec_free_context(&enc);
+    enc = avcodec_alloc_context3(codec);
+    if (!enc) fail("cannot write", path, AVERROR(ENOMEM), "avcodec_alloc_context3");
+    const AVRational tb{opt.time_base.num, opt.time_base.den};
+    const AVRational fr{opt.frame_rate.num, opt.frame_rate.den};
+    const AVRational sar{opt.sample_aspect_ratio.num, opt.sample_aspect_ratio.den};
+    enc->width = opt.width;
+    enc->height = opt.height;
+    enc->pix_fmt = pix_fmt;
+    enc->time_base = tb;  // the input's time base: pts pass through unchanged
+    if (valid(fr)) enc->framerate = fr;
+    if (valid(sar)) enc->sample_aspect_ratio = sar;
+    const int matrix = matrix_or_guess(opt.color_space, opt.height);
+    const bool full = opt.color_range == AVCOL_RANGE_JPEG;
+    enc->colorspace = AVColorSpace(matrix);
+    enc->color_range = full ? AVCOL_RANGE_JPEG : AVCOL_RANGE_MPEG;
+    if (opt.color_primaries >= 0 && opt.color_primaries < AVCOL_PRI_NB)
+        enc->color_primaries = AVColorPrimaries(opt.color_primaries);
+    if (opt.color_trc >= 0 && opt.color_trc < AVCOL_TRC_NB)
+        enc->color_trc = AVColorTransferCharacteristic(opt.color_trc);
+    // Planar input is the source's own samples: they sit where the source said.
+    if (is_planar(opt.format) && opt.chroma_location > AVCHROMA_LOC_UNSPECIFIED && opt.chroma_location < AVCHROMA_LOC_NB)
+        enc->chroma_sample_location = AVChromaLocation(opt.chroma_location);
+    if (oc->oformat->flags & AVFMT_GLOBALHEADER) enc->flags |= AV_CODEC_FLAG_GLOBAL_HEADER;
+    enc->thread_count = 0;
+
+    int ret = av_opt_set(enc->priv_data, "preset", opt.preset.c_str(), 0);
+    if (ret < 0) fail_msg("cannot write", path, "unknown x264 preset '" + opt.preset + "'", "av_opt_set");
+    ret = av_opt_set_double(enc->priv_data, "crf", opt.crf, 0);
+    if (ret < 0) fail("cannot write", path, ret, "av_opt_set(crf)");
+    ret = avcodec_open2(enc, codec, nullptr);
+    if (ret < 0) avcodec_free_context(&enc);
+    return ret;
+}
+
+// Makes f writable without copying its old content (which is never read):
+// the encoder may still hold the last buffer.
+void VideoWriter::Impl::writable(AVFrame* f) {
+    if (av_frame_is_writable(f)) return;
+    const int format = f->format, w = f->width, h = f->height;
+    av_frame_unref(f);
+    f->format = format;
+    f->width = w;
+    f->height = h;
+    const int ret = av_frame_get_buffer(f, 0);
+    if (ret < 0) fail("cannot encode", path, ret, "av_frame_get_buffer");
+}
+
+// Encodes `frame` at pts and copies the audio up to it.
+void VideoWriter::Impl::send(int64_t pts, int64_t duration) {
+    frame->pts = pts;
+    const int64_t dur = duration > 0 ? duration : default_duration;
+    frame->pkt_duration = dur;
+    if (dur > 0) durations[pts] = dur;
+    last_pts = pts;
+    encode(frame);
+    if (!audio_eof) copy_audio(pts, enc->time_base, false);
+    check_io("av_interleaved_write_frame");
 }
 
 void VideoWriter::Impl::open_audio() {
@@ -659,26 +891,61 @@ VideoWriter::~VideoWriter() = default;
 void VideoWriter::write(const uint8_t* data, int stride, int64_t pts, int64_t duration) {
     Impl& w = *impl_;
     if (w.finished) throw Error("cannot write '" + w.path + "': write() after finish()");
+    if (is_planar(w.opt.format)) throw Error("cannot write '" + w.path + "': planar frames go through write_planes()");
     if (!data || stride < w.opt.width * bytes_per_pixel(w.opt.format))
         throw Error("cannot write '" + w.path + "': bad frame buffer (stride " + std::to_string(stride) + ")");
     if (w.last_pts != AV_NOPTS_VALUE && pts <= w.last_pts)
         throw Error("cannot write '" + w.path + "': frame pts " + std::to_string(pts) +
                     " is not after the previous " + std::to_string(w.last_pts));
-    int ret = av_frame_make_writable(w.frame);
-    if (ret < 0) fail("cannot encode", w.path, ret, "av_frame_make_writable");
+    w.writable(w.frame);
+    const auto t0 = std::chrono::steady_clock::now();
     const uint8_t* src[4] = {data, nullptr, nullptr, nullptr};
     const int src_stride[4] = {stride, 0, 0, 0};
     if (sws_scale(w.sws, src, src_stride, 0, w.opt.height, w.frame->data, w.frame->linesize) <= 0)
         throw Error("cannot convert a frame for '" + w.path + "' (sws_scale)");
-    w.frame->pts = pts;
-    const int64_t dur = duration > 0 ? duration : w.default_duration;
-    w.frame->pkt_duration = dur;
-    if (dur > 0) w.durations[pts] = dur;
-    w.last_pts = pts;
-    w.encode(w.frame);
-    if (!w.audio_eof) w.copy_audio(pts, w.enc->time_base, false);
-    w.check_io("av_interleaved_write_frame");
+    w.convert_seconds += seconds_since(t0);
+    w.send(pts, duration);
 }
+
+VideoWriter::Planes VideoWriter::next_planes() {
+    Impl& w = *impl_;
+    if (w.finished) throw Error("cannot write '" + w.path + "': next_planes() after finish()");
+    if (!is_planar(w.opt.format)) throw Error("cannot write '" + w.path + "': packed frames go through write()");
+    AVFrame* f = w.staging ? w.staging : w.frame;
+    w.writable(f);
+    Planes p;
+    for (int i = 0; i < 3; ++i) {
+        p.data[i] = f->data[i];
+        p.stride[i] = f->linesize[i];
+    }
+    return p;
+}
+
+void VideoWriter::write_planes(int64_t pts, int64_t duration) {
+    Impl& w = *impl_;
+    if (w.finished) throw Error("cannot write '" + w.path + "': write_planes() after finish()");
+    if (!is_planar(w.opt.format)) throw Error("cannot write '" + w.path + "': packed frames go through write()");
+    if (w.last_pts != AV_NOPTS_VALUE && pts <= w.last_pts)
+        throw Error("cannot write '" + w.path + "': frame pts " + std::to_string(pts) +
+                    " is not after the previous " + std::to_string(w.last_pts));
+    if (w.staging) {
+        w.writable(w.frame);
+        const auto t0 = std::chrono::steady_clock::now();
+        if (sws_scale(w.sws, w.staging->data, w.staging->linesize, 0, w.opt.height, w.frame->data, w.frame->linesize) <= 0)
+            throw Error("cannot convert a frame for '" + w.path + "' (sws_scale)");
+        w.convert_seconds += seconds_since(t0);
+    }
+    w.send(pts, duration);
+}
+
+std::string VideoWriter::encoder_format() const {
+    const char* n = av_get_pix_fmt_name(impl_->enc->pix_fmt);
+    return n ? n : "?";
+}
+
+const std::vector<std::string>& VideoWriter::warnings() const { return impl_->warnings; }
+
+double VideoWriter::convert_seconds() const { return impl_->convert_seconds; }
 
 void VideoWriter::finish() {
     Impl& w = *impl_;
@@ -743,6 +1010,7 @@ void keep_picture_properties(const VideoInfo& in, WriterOptions& out) {
     out.color_range = in.color_range;
     out.color_primaries = in.color_primaries;
     out.color_trc = in.color_trc;
+    out.chroma_location = in.chroma_location;
 }
 
 }  // namespace media

@@ -1,6 +1,7 @@
 // media.hpp — the FFmpeg (libav*) side of aerostab: decode a video file to
-// packed BGR24/RGBA frames, and encode packed frames to H.264 with the input's
-// audio copied untouched. Used by aerohost and by aeroeval; it knows nothing
+// packed BGR24/RGBA frames, or hand out the decoder's own planar YUV frames
+// without a copy, and encode packed or planar frames to H.264 with the
+// input's audio copied untouched. Used by aerohost and by aeroeval; it knows nothing
 // of the stabilizer. Every failure throws media::Error with a message that
 // names the file and the libav call.
 #pragma once
@@ -21,7 +22,31 @@ struct Error : std::runtime_error {
     int system_errno() const { return code < 0 && code > -4096 ? -code : 0; }
 };
 
-enum class PixelFormat { BGR24, RGBA32 };
+enum class PixelFormat {
+    BGR24,
+    RGBA32,
+    // Planar Y, Cb, Cr; chroma planes of ceil(w/sx) x ceil(h/sy) samples. The
+    // 10-bit ones hold 0..1023 in native (little-endian) uint16_t, as FFmpeg's *p10le.
+    YUV420P,
+    YUV422P,
+    YUV444P,
+    YUV420P10,
+    YUV422P10,
+    YUV444P10
+};
+
+// Planar formats: chroma subsampling shifts and bytes per sample. False for packed formats.
+struct PlanarLayout {
+    int shift_x = 0, shift_y = 0;  // chroma is 2^shift_x x 2^shift_y times smaller
+    int bytes = 1;                 // per sample: 1 (8-bit) or 2 (10-bit)
+};
+bool planar_layout(PixelFormat f, PlanarLayout& out);
+inline bool is_planar(PixelFormat f) {
+    PlanarLayout l;
+    return planar_layout(f, l);
+}
+// FFmpeg's name of the format ("yuv420p10le", "bgr24", ...).
+const char* pixel_format_name(PixelFormat f);
 
 struct Rational {
     int num = 0;
@@ -64,15 +89,30 @@ struct VideoInfo {
     int color_range = 0;
     int color_primaries = 2;
     int color_trc = 2;
+    // Where subsampled chroma sits: the raw AVChromaLocation (0 unspecified,
+    // 1 left, 2 center, 3 topleft, 4 top, 5 bottomleft, 6 bottom).
+    int chroma_location = 0;
+    // The stream's own pixel format (e.g. "yuv420p", "yuvj420p", "yuv420p10le").
+    std::string pix_fmt_name;
+    // That format as one of the planar formats above when it is one (yuvj*
+    // are their yuv* twins with color_range full, which is then set); BGR24 when
+    // it is none of them (RGB, NV12, 12-bit, gray, ...).
+    PixelFormat native_format = PixelFormat::BGR24;
 };
 
-// One decoded frame, packed, top row first.
+// One decoded frame, top row first.
 struct Frame {
     int width = 0;
     int height = 0;
     int stride = 0;        // bytes per row
     PixelFormat format = PixelFormat::BGR24;
-    std::vector<uint8_t> data;
+    std::vector<uint8_t> data;  // packed formats
+    // Planar formats: the three planes and their strides in bytes. They point
+    // into `owner` (the decoder's own frame when no conversion was needed: no
+    // copy), which copies of this Frame share.
+    const uint8_t* planes[3] = {nullptr, nullptr, nullptr};
+    int plane_stride[3] = {0, 0, 0};
+    std::shared_ptr<const void> owner;
     int64_t pts = 0;       // in VideoInfo::time_base (best-effort timestamp)
     int64_t duration = 0;  // in time_base, 0 if unknown
     int64_t index = 0;     // 0-based decode order
@@ -87,16 +127,25 @@ struct Frame {
 // warnings(); at the end of the file the decoder is flushed, so the frames
 // it still holds come out. A frame without timestamp gets the previous pts +
 // its duration (listed in warnings()).
+//
+// Planar output: when the stream's native_format is listed in `planar`, every
+// frame comes in that format instead of `format`, as the decoder's own planes
+// when the decoded frame has that format and the stream's size (the usual
+// case: no copy, no conversion), else converted to it.
 class VideoReader {
 public:
-    VideoReader(const std::string& path, PixelFormat format);
+    VideoReader(const std::string& path, PixelFormat format, const std::vector<PixelFormat>& planar = {});
     ~VideoReader();
     VideoReader(const VideoReader&) = delete;
     VideoReader& operator=(const VideoReader&) = delete;
 
     const VideoInfo& info() const;
+    // The format read() gives.
+    PixelFormat format() const;
     // Next frame in presentation order; false at the end of the stream.
     bool read(Frame& out);
+    // Seconds spent in sws_scale (pixel format conversion) so far.
+    double convert_seconds() const;
     // Non-fatal problems met while decoding (corrupt packets skipped, ...).
     const std::vector<std::string>& warnings() const;
 
@@ -108,7 +157,12 @@ private:
 struct WriterOptions {
     int width = 0;
     int height = 0;
-    PixelFormat format = PixelFormat::BGR24;  // of the frames passed to write()
+    // Of the frames passed to write() (packed) or write_planes() (planar).
+    // Planar frames are encoded in their own format when libx264 and the
+    // frame size allow (4:2:0 needs even sizes, 4:2:2 an even width: else
+    // 4:4:4; 10-bit needs a libx264 with 10-bit support: else 8-bit, with a
+    // warning), so the usual case has no conversion at all.
+    PixelFormat format = PixelFormat::BGR24;
     Rational time_base{1, 25};  // pts of write() are in this
     Rational frame_rate{25, 1};
     int crf = 18;                  // libx264 CRF
@@ -131,6 +185,7 @@ struct WriterOptions {
     int color_range = 0;
     int color_primaries = 2;
     int color_trc = 2;
+    int chroma_location = 0;  // raw AVChromaLocation, as in VideoInfo (tags the output)
 };
 
 // Copies what the output must keep of the input's picture: display rotation,
@@ -146,7 +201,8 @@ void keep_picture_properties(const VideoInfo& in, WriterOptions& out);
 // sizes the writer encodes yuv444p (H.264 "High 4:4:4 Predictive" profile):
 // size and frame count are preserved exactly, at the price of players that
 // lack that profile (some hardware decoders, browsers). Even sizes always
-// give yuv420p High profile. The output is always 8 bits per sample.
+// give yuv420p High profile. Packed input gives 8 bits per sample; planar
+// input keeps its chroma format and depth (High 4:2:2, High 10, ...).
 //
 // Audio is interleaved progressively: after each write() the audio packets up
 // to that frame's time are copied, so memory does not grow with the clip.
@@ -167,6 +223,22 @@ public:
     // pts must increase strictly (throws otherwise). duration (time_base
     // units) is the frame's display time; 0 = one frame at options.frame_rate.
     void write(const uint8_t* data, int stride, int64_t pts, int64_t duration = 0);
+    // Planar formats: the planes of the next frame, to be filled by the caller
+    // and then sent with write_planes(). They are the encoder's own input
+    // frame when no conversion is needed. Valid until the next write_planes()
+    // or finish().
+    struct Planes {
+        uint8_t* data[3];
+        int stride[3];
+    };
+    Planes next_planes();
+    void write_planes(int64_t pts, int64_t duration = 0);
+    // What the encoder takes (see WriterOptions::format), e.g. "yuv420p10le".
+    std::string encoder_format() const;
+    // Non-fatal notes (e.g. 10-bit not available, written as 8-bit).
+    const std::vector<std::string>& warnings() const;
+    // Seconds spent in sws_scale (pixel format conversion) so far.
+    double convert_seconds() const;
     // Flushes the encoder, copies the audio, writes the trailer, flushes and
     // closes the file. Any failing write (disk full: ENOSPC; file size limit:
     // EFBIG) throws, with Error::code set; the file is then incomplete.
