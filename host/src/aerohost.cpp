@@ -2,14 +2,22 @@
 //
 //   aerohost -f PLUGIN.so IN [-o OUT] [-p name=value]... [--log FILE]
 //            [--pass 1|2|both] [--crf N] [--preset NAME] [--tracks FILE]
-//            [--tracks-coords input|stabilized] [--draw-tracks] [-q] [--list-params] [-h]
+//            [--tracks-coords input|stabilized] [--draw-tracks] [--stats] [--packed]
+//            [-q] [--list-params] [-h]
 //
 // It plays the part VirtualDub plays for Deshaker: it dlopen()s the plugin
 // (knowing only the C ABI in aerostab_plugin.h, never linking the core),
-// decodes IN to BGR24 with FFmpeg for pass 1 (analysis, the plugin writes its
-// log), then decodes IN again for pass 2 (render) and encodes the rendered
-// frames with libx264, keeping IN's size, frame count, timestamps, display
-// rotation and audio (copied untouched).
+// decodes IN with FFmpeg for pass 1 (analysis, the plugin writes its log),
+// then decodes IN again for pass 2 (render) and encodes the rendered frames
+// with libx264, keeping IN's size, frame count, timestamps, display rotation
+// and audio (copied untouched).
+//
+// Pixel formats: a planar YUV source the plugin takes (yuv420p, yuvj420p,
+// yuv422p, yuv444p and their 10-bit forms, when the plugin's supports_pixfmt
+// says so) goes through as it is: the decoder's planes are handed to the
+// plugin, which renders into the encoder's own input frame, encoded in the
+// same format (10-bit stays 10-bit). Anything else is converted to BGR24 and
+// back, as is everything with --packed.
 //
 // Moving objects: --tracks FILE writes the plugin's confirmed tracks (ABI
 // function get_objects) in MOTChallenge text form, one line per object and
@@ -35,6 +43,7 @@
 #include <cerrno>
 #include <chrono>
 #include <cstddef>
+#include <cctype>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -50,12 +59,16 @@ namespace {
 const char* const kUsage =
     "Usage: aerohost -f PLUGIN.so IN [-o OUT] [-p name=value]... [--log FILE]\n"
     "                [--pass 1|2|both] [--crf N] [--preset NAME] [--tracks FILE]\n"
-    "                [--tracks-coords input|stabilized] [--draw-tracks] [-q] [--list-params] [-h]\n"
+    "                [--tracks-coords input|stabilized] [--draw-tracks] [--stats] [--packed]\n"
+    "                [-q] [--list-params] [-h]\n"
     "\n"
     "Stabilizes the video IN with an aerostab plugin in two passes (1: analysis, which\n"
     "writes the plugin's log; 2: render) and writes H.264 video with IN's audio copied.\n"
-    "Size, frame count, timestamps (also variable frame rate) and rotation metadata are\n"
-    "kept. Odd sizes are encoded 4:4:4 (H.264 High 4:4:4), even sizes 4:2:0.\n"
+    "Size, frame count, timestamps (also variable frame rate), rotation and colour\n"
+    "metadata are kept. A yuv420p/yuvj420p/yuv422p/yuv444p source, 8 or 10 bits, is\n"
+    "rendered in its own format and encoded in it (10-bit stays 10-bit); others are\n"
+    "converted to BGR and encoded 4:2:0 8-bit. Odd sizes that 4:2:0 or 4:2:2 cannot\n"
+    "code are encoded 4:4:4 (H.264 High 4:4:4).\n"
     "\n"
     "  -f PLUGIN.so     the plugin to load (a name without '/' is taken from the current\n"
     "                   directory)\n"
@@ -78,6 +91,14 @@ const char* const kUsage =
     "  --tracks-coords input|stabilized\n"
     "                   boxes in input-frame (default) or stabilized-frame pixels\n"
     "  --draw-tracks    draw the tracks (red boxes with ids) on the output video\n"
+    "  --stats          at the end of each pass print one line per stage to stderr:\n"
+    "                   [stats] pass=P stage=NAME frames=N ms_per_frame=X.XXX\n"
+    "                   host stages decode (demux+decode), convert (pixel format\n"
+    "                   conversion, 0 when none), plugin (inside analyze_frame/\n"
+    "                   render_frame), encode (pass 2: encoder and muxer), then the\n"
+    "                   plugin's own stages (its read-only parameter stage_times), if any\n"
+    "  --packed         convert every frame to BGR24 and back, even a planar YUV\n"
+    "                   source (the path of older plugins; for comparison)\n"
     "  -q               quiet: no progress line and no warnings\n"
     "  --list-params    print the plugin's parameters and exit (needs only -f)\n"
     "  -h, --help       print this help and exit\n"
@@ -173,6 +194,8 @@ struct Options {
     std::string tracks;             // --tracks FILE
     bool tracks_stabilized = false; // --tracks-coords stabilized
     bool draw_tracks = false;
+    bool stats = false;             // --stats
+    bool packed = false;            // --packed
     bool list_params = false;
     bool help = false;
 };
@@ -224,6 +247,8 @@ Options parse_args(int argc, char** argv) {
             else if (v == "stabilized") o.tracks_stabilized = true;
             else usage_error("--tracks-coords must be input or stabilized, got '" + v + "'");
         } else if (a == "--draw-tracks") o.draw_tracks = true;
+        else if (a == "--stats") o.stats = true;
+        else if (a == "--packed") o.packed = true;
         else if (a == "-p" || a == "--param") {
             std::string nv = value("name=value");
             size_t eq = nv.find('=');
@@ -343,6 +368,9 @@ public:
     const aerostab_api& api() const { return *api_; }
     const std::string& path() const { return path_; }
     bool has_get_objects() const { return AEROSTAB_API_HAS(api_, get_objects); }
+    // The planar formats of the media library that the plugin takes (none
+    // for a plugin without supports_pixfmt: packed BGR24 only).
+    std::vector<media::PixelFormat> planar_formats() const;
     bool has_param(const std::string& name) const {
         const int n = api_->param_count();
         for (int i = 0; i < n; ++i) {
@@ -357,6 +385,27 @@ private:
     std::string path_;
     const aerostab_api* api_ = nullptr;
 };
+
+// media's planar formats and the ABI's.
+const std::pair<media::PixelFormat, aerostab_pixfmt> kPlanar[] = {
+    {media::PixelFormat::YUV420P, AEROSTAB_PIX_YUV420P},     {media::PixelFormat::YUV422P, AEROSTAB_PIX_YUV422P},
+    {media::PixelFormat::YUV444P, AEROSTAB_PIX_YUV444P},     {media::PixelFormat::YUV420P10, AEROSTAB_PIX_YUV420P10},
+    {media::PixelFormat::YUV422P10, AEROSTAB_PIX_YUV422P10}, {media::PixelFormat::YUV444P10, AEROSTAB_PIX_YUV444P10},
+};
+
+aerostab_pixfmt abi_format(media::PixelFormat f) {
+    for (const auto& p : kPlanar)
+        if (p.first == f) return p.second;
+    return AEROSTAB_PIX_BGR24;
+}
+
+std::vector<media::PixelFormat> Plugin::planar_formats() const {
+    std::vector<media::PixelFormat> r;
+    if (!AEROSTAB_API_HAS(api_, supports_pixfmt)) return r;
+    for (const auto& p : kPlanar)
+        if (api_->supports_pixfmt(p.second)) r.push_back(p.first);
+    return r;
+}
 
 class Instance {
 public:
@@ -521,10 +570,11 @@ void report_warnings(const Options& o, const std::vector<std::string>& w, int pa
                      w.size() - shown);
 }
 
-std::unique_ptr<media::VideoReader> open_input(const std::string& in) {
+// planar: the planar formats to take as they are (the others are decoded to BGR24).
+std::unique_ptr<media::VideoReader> open_input(const std::string& in, const std::vector<media::PixelFormat>& planar) {
     std::unique_ptr<media::VideoReader> r;
     try {
-        r.reset(new media::VideoReader(in, media::PixelFormat::BGR24));
+        r.reset(new media::VideoReader(in, media::PixelFormat::BGR24, planar));
     } catch (const media::Error& e) {
         runtime_error(e.what());
     }
@@ -535,19 +585,26 @@ std::unique_ptr<media::VideoReader> open_input(const std::string& in) {
     return r;
 }
 
-// frames: the exact count when known (pass 2 after pass 1), else -1 for the
-// container's claim, which a damaged file may not live up to.
-aerostab_stream_info stream_info(const media::VideoInfo& vi, int64_t frames) {
+// frames: the count the plugin is told (a hint for pass 1: the container's
+// claim, which a damaged file may not live up to; for pass 2 the exact count
+// of pass 1 in this process, or -1: the log knows it).
+aerostab_stream_info stream_info(const media::VideoReader& reader, int64_t frames) {
+    const media::VideoInfo& vi = reader.info();
     aerostab_stream_info si;
     std::memset(&si, 0, sizeof si);
     si.width = vi.width;
     si.height = vi.height;
-    si.pixfmt = AEROSTAB_PIX_BGR24;
+    si.pixfmt = abi_format(reader.format());
     if (vi.frame_rate.num > 0 && vi.frame_rate.den > 0) {
         si.fps_num = vi.frame_rate.num;
         si.fps_den = vi.frame_rate.den;
     }
-    si.frame_count = frames >= 0 ? frames : vi.frame_count > 0 ? vi.frame_count : -1;
+    si.frame_count = frames;
+    // AVColorRange 2 = JPEG (full); AVChromaLocation 1..6 = left, center, topleft,
+    // top, bottomleft, bottom (the ABI's order, from 0); unspecified = left, the
+    // MPEG-2/H.264/HEVC default (MJPEG's decoder says "center" itself).
+    si.color_range = vi.color_range == 2 ? AEROSTAB_RANGE_FULL : AEROSTAB_RANGE_LIMITED;
+    si.chroma_siting = vi.chroma_location >= 1 && vi.chroma_location <= 6 ? vi.chroma_location - 1 : AEROSTAB_CHROMA_LEFT;
     return si;
 }
 
@@ -556,12 +613,72 @@ aerostab_frame make_frame(media::Frame& f, int64_t first_pts, const media::Video
     std::memset(&af, 0, sizeof af);
     af.width = f.width;
     af.height = f.height;
-    af.stride = f.stride;
-    af.pixfmt = AEROSTAB_PIX_BGR24;
-    af.data = f.data.data();
+    af.pixfmt = abi_format(f.format);
+    if (media::is_planar(f.format)) {
+        for (int i = 0; i < 3; ++i) {
+            // The plugin only reads the input; the ABI's pointers are not const.
+            af.planes[i] = const_cast<uint8_t*>(f.planes[i]);
+            af.plane_stride[i] = f.plane_stride[i];
+        }
+    } else {
+        af.stride = f.stride;
+        af.data = f.data.data();
+    }
     af.index = f.index;
     af.timestamp = double(f.pts - first_pts) * vi.time_base.value();  // seconds from the first frame
     return af;
+}
+
+// --stats: time per stage, summed over a pass (steady_clock).
+struct StageTimes {
+    using Clock = std::chrono::steady_clock;
+    double decode = 0, convert = 0, plugin = 0, encode = 0;  // seconds
+    static double since(Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); }
+};
+
+void print_stage(int pass, const std::string& name, int64_t frames, double total_ms) {
+    std::fprintf(stderr, "[stats] pass=%d stage=%s frames=%lld ms_per_frame=%.3f\n", pass, name.c_str(),
+                 (long long)frames, frames > 0 ? total_ms / double(frames) : 0.0);
+}
+
+// The plugin's read-only parameter stage_times ("frames=N name=total_ms
+// ..."); "" when it has none (an older plugin: host stages only).
+std::string plugin_stage_times(const Instance& inst) {
+    std::vector<char> buf(4096);
+    aerostab_status st = inst.api().get_param(inst.get(), "stage_times", buf.data(), buf.size());
+    if (st == AEROSTAB_ERR_BAD_VALUE) {  // too small a buffer, most likely
+        buf.resize(1 << 16);
+        st = inst.api().get_param(inst.get(), "stage_times", buf.data(), buf.size());
+    }
+    return st == AEROSTAB_OK ? std::string(buf.data()) : std::string();
+}
+
+// The host's stages, then the plugin's (`plugin_text`, from plugin_stage_times).
+void print_stats(int pass, int64_t frames, const StageTimes& t, const std::string& plugin_text) {
+    print_stage(pass, "decode", frames, t.decode * 1e3);
+    print_stage(pass, "convert", frames, t.convert * 1e3);
+    print_stage(pass, "plugin", frames, t.plugin * 1e3);
+    if (pass == 2) print_stage(pass, "encode", frames, t.encode * 1e3);
+    std::vector<std::pair<std::string, double>> stages;
+    int64_t n = frames;
+    const std::string& text = plugin_text;
+    size_t i = 0;
+    while (i < text.size()) {
+        while (i < text.size() && std::isspace(static_cast<unsigned char>(text[i]))) ++i;
+        size_t j = i;
+        while (j < text.size() && !std::isspace(static_cast<unsigned char>(text[j]))) ++j;
+        const std::string tok = text.substr(i, j - i);
+        i = j;
+        const size_t eq = tok.find('=');
+        if (eq == std::string::npos || eq == 0) continue;
+        char* end = nullptr;
+        const std::string value = tok.substr(eq + 1);
+        const double v = std::strtod(value.c_str(), &end);
+        if (value.empty() || *end || !std::isfinite(v)) continue;  // not a number: not a stage
+        if (tok.compare(0, eq, "frames") == 0) n = static_cast<int64_t>(v);
+        else stages.emplace_back(tok.substr(0, eq), v);
+    }
+    for (const auto& [name, ms] : stages) print_stage(pass, name, n, ms);
 }
 
 // What a pass decoded: the frame count and where the video ended.
@@ -610,19 +727,29 @@ void report_loss(const Options& o, const media::VideoInfo& vi, const Decoded& d)
 Decoded run_pass1(const Options& o, const Instance& inst, media::VideoReader& reader) {
     const aerostab_api& api = inst.api();
     const media::VideoInfo& vi = reader.info();
-    const aerostab_stream_info si = stream_info(vi, -1);
+    const aerostab_stream_info si = stream_info(reader, vi.frame_count > 0 ? vi.frame_count : -1);
     inst.check(api.begin_analysis(inst.get(), &si), "begin_analysis");
 
     Progress progress(!o.quiet && isatty(2), 1, si.frame_count);
     media::Frame f;
     Decoded d;
+    StageTimes times;
     int64_t first_pts = 0;
     try {
-        while (reader.read(f)) {
+        for (;;) {
+            auto t0 = StageTimes::Clock::now();
+            if (!reader.read(f)) {
+                times.decode += StageTimes::since(t0);
+                break;
+            }
+            times.decode += StageTimes::since(t0);
             check_interrupted();
             if (d.frames == 0) first_pts = f.pts;
             aerostab_frame af = make_frame(f, first_pts, vi);
-            inst.check(api.analyze_frame(inst.get(), &af), "analyze_frame (frame " + std::to_string(d.frames) + ")");
+            t0 = StageTimes::Clock::now();
+            const aerostab_status st = api.analyze_frame(inst.get(), &af);
+            times.plugin += StageTimes::since(t0);
+            inst.check(st, "analyze_frame (frame " + std::to_string(d.frames) + ")");
             d.add(f, vi);
             progress.tick(d.frames);
         }
@@ -637,6 +764,11 @@ Decoded run_pass1(const Options& o, const Instance& inst, media::VideoReader& re
     check_interrupted();
     if (d.frames == 0) runtime_error("no frame could be decoded from '" + o.input + "'");
     inst.check(api.end_analysis(inst.get()), "end_analysis");
+    if (o.stats) {
+        times.convert = reader.convert_seconds();
+        times.decode -= times.convert;  // the reader's conversion is timed inside read()
+        print_stats(1, d.frames, times, plugin_stage_times(inst));
+    }
     char summary[512];
     if (!o.quiet && api.get_param(inst.get(), "analysis_summary", summary, sizeof summary) == AEROSTAB_OK)
         std::fprintf(stderr, "aerohost: pass 1: %s\n", summary);
@@ -660,20 +792,32 @@ std::string write_failure(const media::Error& e, const std::string& out, const s
 
 // Pass 2: render every frame and encode it into `temp` (renamed by the caller).
 // `expected`: the frames pass 1 decoded (-1 when pass 1 ran in another
-// process); the plugin is told that count, and pass 2 must meet the same
-// frames. Decode warnings are reported by pass 1 when it ran (pass 2 meets
-// the same ones).
+// process: then the log's count, from the plugin's "log_frames", not the
+// container's, which a damaged file does not live up to); pass 2 must meet
+// exactly that many frames. Decode warnings are reported by pass 1 when it
+// ran (pass 2 meets the same ones).
 Decoded run_pass2(const Options& o, const Instance& inst, media::VideoReader& reader, const TempFile& temp,
-                  const std::string& out, int64_t expected) {
+                  const std::string& out, int64_t expected, const std::string& log) {
     const aerostab_api& api = inst.api();
     const media::VideoInfo& vi = reader.info();
-    const aerostab_stream_info si = stream_info(vi, expected);
+    const bool pass1_here = expected >= 0;
+    const aerostab_stream_info si = stream_info(reader, expected);
     inst.check(api.begin_render(inst.get(), &si), "begin_render");
+    if (!pass1_here) {
+        char buf[64] = "";
+        char* end = nullptr;
+        if (api.get_param(inst.get(), "log_frames", buf, sizeof buf) == AEROSTAB_OK) {
+            const long long n = std::strtoll(buf, &end, 10);
+            if (end != buf && *end == '\0' && n > 0) expected = n;
+        }
+        // A plugin without log_frames: it refuses frames past its log itself.
+    }
 
+    const bool planar = media::is_planar(reader.format());
     media::WriterOptions wo;
     wo.width = vi.width;
     wo.height = vi.height;
-    wo.format = media::PixelFormat::BGR24;
+    wo.format = reader.format();
     wo.time_base = vi.time_base;  // the input's: pts pass through unchanged
     wo.frame_rate = vi.frame_rate;
     wo.crf = o.crf;
@@ -682,42 +826,67 @@ Decoded run_pass2(const Options& o, const Instance& inst, media::VideoReader& re
     media::keep_picture_properties(vi, wo);
 
     const auto differs = [&](int64_t got) {
-        runtime_error("pass 2 decoded " + std::string(got > expected ? "more than " : "") +
-                      std::to_string(got > expected ? expected : got) + " frames of '" + o.input + "', pass 1 decoded " +
-                      std::to_string(expected) + ": the decoder does not give the same frames twice on this damaged input");
+        const std::string count = std::string(got > expected ? "more than " : "") +
+                                  std::to_string(got > expected ? expected : got);
+        if (pass1_here)
+            runtime_error("pass 2 decoded " + count + " frames of '" + o.input + "', pass 1 decoded " +
+                          std::to_string(expected) + ": the decoder does not give the same frames twice on this damaged input");
+        runtime_error("pass 2 decoded " + count + " frames of '" + o.input + "', but the log '" + log + "' has " +
+                      std::to_string(expected) + ": the log was made from another clip (or another version of it)");
     };
     std::unique_ptr<media::VideoWriter> writer;
-    Progress progress(!o.quiet && isatty(2), 2, si.frame_count);
+    Progress progress(!o.quiet && isatty(2), 2, expected);
     Decoded d;
+    StageTimes times;
+    std::string plugin_text;
     int64_t first_pts = 0, last_pts = 0, adjusted = 0;
     bool writing = true;  // tells which side a media::Error came from
     try {
         writer.reset(new media::VideoWriter(temp.path(), wo));
+        if (!o.quiet)
+            for (const std::string& w : writer->warnings()) std::fprintf(stderr, "aerohost: warning: %s\n", w.c_str());
         const int stride = vi.width * 3;
-        std::vector<uint8_t> buf(size_t(stride) * size_t(vi.height));
+        std::vector<uint8_t> buf(planar ? 0 : size_t(stride) * size_t(vi.height));
         media::Frame f;
         for (;;) {
             // decode
             writing = false;
-            if (!reader.read(f)) break;
+            auto t0 = StageTimes::Clock::now();
+            const bool got = reader.read(f);
+            times.decode += StageTimes::since(t0);
+            if (!got) break;
             writing = true;
             check_interrupted();
             const int64_t n = d.frames;
             if (expected >= 0 && n >= expected) differs(n + 1);
             if (n == 0) first_pts = f.pts;
-            // process
+            // process: planar frames are rendered straight into the encoder's input frame
             aerostab_frame in = make_frame(f, first_pts, vi);
             aerostab_frame outf = in;
-            outf.stride = stride;
-            outf.data = buf.data();
-            inst.check(api.render_frame(inst.get(), &in, &outf), "render_frame (frame " + std::to_string(n) + ")");
+            if (planar) {
+                const media::VideoWriter::Planes p = writer->next_planes();
+                for (int i = 0; i < 3; ++i) {
+                    outf.planes[i] = p.data[i];
+                    outf.plane_stride[i] = p.stride[i];
+                }
+            } else {
+                outf.stride = stride;
+                outf.data = buf.data();
+            }
+            t0 = StageTimes::Clock::now();
+            const aerostab_status st = api.render_frame(inst.get(), &in, &outf);
+            times.plugin += StageTimes::since(t0);
+            inst.check(st, "render_frame (frame " + std::to_string(n) + ")");
             // encode
             int64_t pts = f.pts;
             if (n > 0 && pts <= last_pts) {  // damaged timestamps: the encoder needs them increasing
                 pts = last_pts + 1;
                 ++adjusted;
             }
-            writer->write(buf.data(), stride, pts, f.duration);
+            t0 = StageTimes::Clock::now();
+            if (planar) writer->write_planes(pts, f.duration);
+            else writer->write(buf.data(), stride, pts, f.duration);
+            times.encode += StageTimes::since(t0);
             last_pts = pts;
             d.add(f, vi);
             progress.tick(d.frames);
@@ -727,8 +896,16 @@ Decoded run_pass2(const Options& o, const Instance& inst, media::VideoReader& re
         check_interrupted();
         if (d.frames == 0) runtime_error("no frame could be decoded from '" + o.input + "'");
         if (expected >= 0 && d.frames != expected) differs(d.frames);
+        if (o.stats) {
+            times.convert = reader.convert_seconds() + writer->convert_seconds();
+            times.decode -= reader.convert_seconds();  // timed inside read() and write()
+            times.encode -= writer->convert_seconds();
+        }
+        if (o.stats) plugin_text = plugin_stage_times(inst);  // after the render loop, before end_render
         inst.check(api.end_render(inst.get()), "end_render");
+        const auto t0 = StageTimes::Clock::now();
         writer->finish();
+        times.encode += StageTimes::since(t0);  // the encoder's flush is encoding too
     } catch (const media::Error& e) {
         progress.done(d.frames);
         if (writing) runtime_error(write_failure(e, out, temp.path()));
@@ -737,7 +914,8 @@ Decoded run_pass2(const Options& o, const Instance& inst, media::VideoReader& re
         progress.done(d.frames);
         throw;
     }
-    if (expected < 0) {  // pass 1 did not run here: report what it would have
+    if (o.stats) print_stats(2, d.frames, times, plugin_text);
+    if (!pass1_here) {  // pass 1 did not run here: report what it would have
         report_warnings(o, reader.warnings(), 2);
         report_loss(o, vi, d);
     }
@@ -903,17 +1081,19 @@ int run(int argc, char** argv) {
             runtime_error("log '" + log + "' does not exist (run --pass 1 first, or give --log)");
     }
 
+    // Planar formats go through as they are (no conversion) when the plugin takes them.
+    const std::vector<media::PixelFormat> planar = o.packed ? std::vector<media::PixelFormat>() : plugin.planar_formats();
     int64_t frames = -1;
     if (do1) {
-        auto reader = open_input(o.input);
+        auto reader = open_input(o.input, planar);
         frames = run_pass1(o, inst, *reader).frames;
     }
     if (do2) {
         // libav*'s own decoder messages were shown by pass 1 already.
         if (do1) media::set_log_level(media::LogLevel::Quiet);
-        auto reader = open_input(o.input);  // a fresh decoder: the same frames from the start
+        auto reader = open_input(o.input, planar);  // a fresh decoder: the same frames from the start
         TempFile tmp(temp);
-        frames = run_pass2(o, inst, *reader, tmp, out, frames).frames;
+        frames = run_pass2(o, inst, *reader, tmp, out, frames, log).frames;
         tmp.commit(out);
     }
     if (!o.tracks.empty()) write_tracks(o, inst, frames);

@@ -67,6 +67,11 @@ if(TARGET aerostab_plugin)
   target_compile_definitions(test_damaged_inputs PRIVATE REAL_PLUGIN="$<TARGET_FILE:aerostab_plugin>")
   add_dependencies(test_damaged_inputs aerostab_plugin)
 endif()
+# The 10-bit end-to-end test measures the residual shake with aeroeval.
+if(TARGET aeroeval)
+  target_compile_definitions(test_damaged_inputs PRIVATE AEROEVAL_BIN="$<TARGET_FILE:aeroeval>")
+  add_dependencies(test_damaged_inputs aeroeval)
+endif()
 gtest_discover_tests(test_damaged_inputs
   TEST_PREFIX "host."
   DISCOVERY_TIMEOUT 30

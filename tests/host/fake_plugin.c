@@ -11,10 +11,16 @@
  *   range          int     0..10, default 5; does nothing (tests out-of-range values)
  *   invert         bool    render 255-x instead of x (proves pass 2 output is the plugin's)
  *   fail_render_at int     render_frame fails at this index (-1 = never)
+ * Read-only (get_param): log_frames (pass 2), stage_times (made-up stage
+ * totals, "frames=N fake_look=..." after pass 1, "frames=N fake_copy=..." in
+ * pass 2, 0.5 ms a frame).
  * Any other name is UNKNOWN_PARAM (e.g. "bogus").
  *
  * It checks what the host hands it: frame geometry equal to the stream info,
- * BGR24, and pass-1 indices 0,1,2... in order.
+ * BGR24 or a planar YUV format (supports_pixfmt says yes to every format of
+ * the header), and pass-1 indices 0,1,2... in order. The log records the
+ * pixel format, range and chroma siting the host chose. get_param("log_frames")
+ * gives the log's frame count after begin_render, as the real plugin does.
  */
 #include "aerostab_plugin.h"
 
@@ -33,6 +39,7 @@ struct aerostab_instance {
     int analyzing, rendering;
     long long frames;      /* pass 1: frames seen */
     long long log_frames;  /* pass 2: frames in the log */
+    long long rendered;    /* pass 2: render_frame calls that succeeded */
     double first_ts, last_ts;
     char error[1024];
 };
@@ -122,15 +129,43 @@ static aerostab_status fake_get_param(aerostab_instance *inst, const char *name,
     else if (strcmp(name, "range") == 0) snprintf(tmp, sizeof tmp, "%d", inst->range);
     else if (strcmp(name, "invert") == 0) snprintf(tmp, sizeof tmp, "%d", inst->invert);
     else if (strcmp(name, "fail_render_at") == 0) snprintf(tmp, sizeof tmp, "%lld", inst->fail_render_at);
+    else if (strcmp(name, "log_frames") == 0 && inst->rendering) snprintf(tmp, sizeof tmp, "%lld", inst->log_frames);
+    /* made-up stage totals, 0.5 ms per frame, in the real plugin's form */
+    else if (strcmp(name, "stage_times") == 0 && inst->rendering)
+        snprintf(tmp, sizeof tmp, "frames=%lld fake_copy=%.1f", inst->rendered, 0.5 * (double)inst->rendered);
+    else if (strcmp(name, "stage_times") == 0 && !inst->analyzing && inst->frames > 0)
+        snprintf(tmp, sizeof tmp, "frames=%lld fake_look=%.1f", inst->frames, 0.5 * (double)inst->frames);
     else return fail(inst, AEROSTAB_ERR_UNKNOWN_PARAM, "unknown parameter '%s'", name);
     if (strlen(tmp) + 1 > size) return fail(inst, AEROSTAB_ERR_BAD_VALUE, "buffer too small");
     strcpy(buf, tmp);
     return AEROSTAB_OK;
 }
 
+/* Planar formats: chroma shifts and bytes per sample; 0 for anything else. */
+static int planar_layout(int fmt, int *sx, int *sy, int *bytes) {
+    *sx = *sy = 0;
+    *bytes = 1;
+    switch (fmt) {
+    case AEROSTAB_PIX_YUV420P: *sx = *sy = 1; return 1;
+    case AEROSTAB_PIX_YUV422P: *sx = 1; return 1;
+    case AEROSTAB_PIX_YUV444P: return 1;
+    case AEROSTAB_PIX_YUV420P10: *sx = *sy = 1; *bytes = 2; return 1;
+    case AEROSTAB_PIX_YUV422P10: *sx = 1; *bytes = 2; return 1;
+    case AEROSTAB_PIX_YUV444P10: *bytes = 2; return 1;
+    default: return 0;
+    }
+}
+
+static int32_t fake_supports_pixfmt(int32_t fmt) {
+    int sx, sy, bytes;
+    return fmt == AEROSTAB_PIX_BGR24 || planar_layout(fmt, &sx, &sy, &bytes);
+}
+
 static aerostab_status check_info(aerostab_instance *inst, const aerostab_stream_info *info) {
+    int sx, sy, bytes;
     if (!info) return fail(inst, AEROSTAB_ERR_INVALID_ARGUMENT, "NULL stream info");
-    if (info->width <= 0 || info->height <= 0 || info->pixfmt != AEROSTAB_PIX_BGR24)
+    if (info->width <= 0 || info->height <= 0 ||
+        (info->pixfmt != AEROSTAB_PIX_BGR24 && !planar_layout(info->pixfmt, &sx, &sy, &bytes)))
         return fail(inst, AEROSTAB_ERR_INVALID_ARGUMENT, "bad stream geometry %dx%d fmt %d", info->width,
                     info->height, (int)info->pixfmt);
     inst->info = *info;
@@ -138,6 +173,19 @@ static aerostab_status check_info(aerostab_instance *inst, const aerostab_stream
 }
 
 static aerostab_status check_frame(aerostab_instance *inst, const aerostab_frame *f, const char *what) {
+    int sx, sy, bytes, i;
+    if (f && f->pixfmt == inst->info.pixfmt && planar_layout(f->pixfmt, &sx, &sy, &bytes)) {
+        if (f->width != inst->info.width || f->height != inst->info.height)
+            return fail(inst, AEROSTAB_ERR_INVALID_ARGUMENT, "%s: frame %lld is %dx%d, stream is %dx%d", what,
+                        (long long)f->index, f->width, f->height, inst->info.width, inst->info.height);
+        for (i = 0; i < 3; ++i) {
+            const int w = i ? (f->width + (1 << sx) - 1) >> sx : f->width;
+            if (!f->planes[i] || f->plane_stride[i] < w * bytes)
+                return fail(inst, AEROSTAB_ERR_INVALID_ARGUMENT, "%s: frame %lld plane %d is NULL or its stride %d short",
+                            what, (long long)f->index, i, f->plane_stride[i]);
+        }
+        return AEROSTAB_OK;
+    }
     if (!f || !f->data) return fail(inst, AEROSTAB_ERR_INVALID_ARGUMENT, "%s: NULL frame", what);
     if (f->width != inst->info.width || f->height != inst->info.height || f->pixfmt != AEROSTAB_PIX_BGR24 ||
         f->stride < f->width * 3)
@@ -182,6 +230,9 @@ static aerostab_status fake_end_analysis(aerostab_instance *inst) {
     fprintf(fp, "# fake aerostab log\nframes %lld\nsize %dx%d\nfps %d/%d\nexpected %lld\nfirst_ts %.6f\nlast_ts %.6f\n",
             inst->frames, inst->info.width, inst->info.height, inst->info.fps_num, inst->info.fps_den,
             (long long)inst->info.frame_count, inst->first_ts, inst->last_ts);
+    fprintf(fp, "pixfmt %d\n", (int)inst->info.pixfmt);
+    if (inst->info.pixfmt != AEROSTAB_PIX_BGR24)
+        fprintf(fp, "range %d\nsiting %d\n", (int)inst->info.color_range, (int)inst->info.chroma_siting);
     if (ferror(fp) | fclose(fp)) { /* like the real plugin: no partial log is left */
         int err = errno;
         remove(inst->log);
@@ -210,6 +261,7 @@ static aerostab_status fake_begin_render(aerostab_instance *inst, const aerostab
         return fail(inst, AEROSTAB_ERR_LOG, "log '%s' is for %dx%d, stream is %dx%d", inst->log, w, h, info->width,
                     info->height);
     inst->rendering = 1;
+    inst->rendered = 0;
     return AEROSTAB_OK;
 }
 
@@ -225,6 +277,42 @@ static aerostab_status fake_render_frame(aerostab_instance *inst, const aerostab
     if (in->index < 0 || in->index >= inst->log_frames)
         return fail(inst, AEROSTAB_ERR_LOG, "frame %lld is not in the log (%lld frames)", (long long)in->index,
                     inst->log_frames);
+    {
+        int sx, sy, bytes, i;
+        if (planar_layout(in->pixfmt, &sx, &sy, &bytes)) {
+            /* invert: the negative of the picture, Y' = Ymin + Ymax - Y, C' = 2 * Cmid - C */
+            const int full = inst->info.color_range == AEROSTAB_RANGE_FULL, shift = bytes == 2 ? 2 : 0;
+            for (i = 0; i < 3; ++i) {
+                const int w = i ? (in->width + (1 << sx) - 1) >> sx : in->width;
+                const int h = i ? (in->height + (1 << sy) - 1) >> sy : in->height;
+                const int top = ((i ? 256 : full ? 255 : 251) << shift), max = (256 << shift) - 1;
+                for (y = 0; y < h; ++y) {
+                    const uint8_t *s = in->planes[i] + (size_t)y * (size_t)in->plane_stride[i];
+                    uint8_t *d = out->planes[i] + (size_t)y * (size_t)out->plane_stride[i];
+                    if (!inst->invert) {
+                        memcpy(d, s, (size_t)w * (size_t)bytes);
+                    } else if (bytes == 1) {
+                        for (x = 0; x < w; ++x) {
+                            const int v = top - s[x];
+                            d[x] = (uint8_t)(v > max ? max : v < 0 ? 0 : v);
+                        }
+                    } else {
+                        for (x = 0; x < w; ++x) {
+                            uint16_t v;
+                            int n;
+                            memcpy(&v, s + 2 * x, 2);
+                            n = top - v;
+                            v = (uint16_t)(n > max ? max : n < 0 ? 0 : n);
+                            memcpy(d + 2 * x, &v, 2);
+                        }
+                    }
+                }
+            }
+            inst->rendered++;
+            return AEROSTAB_OK;
+        }
+    }
+    inst->rendered++;
     for (y = 0; y < in->height; ++y) {
         const uint8_t *s = in->data + (size_t)y * (size_t)in->stride;
         uint8_t *d = out->data + (size_t)y * (size_t)out->stride;
@@ -255,6 +343,7 @@ static const aerostab_api g_api = {
     fake_analyze_frame,   fake_end_analysis,    fake_begin_render,  fake_render_frame,  fake_end_render,
     fake_last_error,
     NULL, /* get_objects: this plugin detects nothing (hosts must cope with a NULL optional member) */
+    fake_supports_pixfmt,
 };
 
 __attribute__((visibility("default"))) const aerostab_api *aerostab_get_api(uint32_t host_abi_version) {

@@ -24,6 +24,7 @@
 #include <filesystem>
 #include <fstream>
 #include <random>
+#include <regex>
 #include <sstream>
 #include <string>
 #include <thread>
@@ -144,6 +145,20 @@ std::string vfr_clip() {
 std::string hi10_clip() {
     return make_clip("hi10-422.mkv", {"-f", "lavfi", "-i", "testsrc2=size=320x240:rate=25", "-t", "1", "-pix_fmt",
                                       "yuv422p10le", "-c:v", "libx264", "-preset", "veryfast"});
+}
+
+// 10-bit 4:2:0 H.264 (High 10) tagged BT.709, with audio.
+std::string hi10_420_clip() {
+    return make_clip("hi10-420.mp4", {"-f", "lavfi", "-i", "testsrc2=size=320x240:rate=25", "-f", "lavfi", "-i",
+                                      "sine=frequency=440:sample_rate=48000", "-t", "1.2", "-pix_fmt", "yuv420p10le",
+                                      "-c:v", "libx264", "-preset", "veryfast", "-color_primaries", "bt709",
+                                      "-color_trc", "bt709", "-colorspace", "bt709", "-c:a", "aac", "-b:a", "64k"});
+}
+
+// Full ("JPEG") range 4:2:0, as yuvj420p.
+std::string full_range_clip() {
+    return make_clip("yuvj420p.mp4", {"-f", "lavfi", "-i", "testsrc2=size=320x240:rate=25", "-t", "1", "-pix_fmt",
+                                      "yuvj420p", "-c:v", "libx264", "-preset", "veryfast"});
 }
 
 // basic.mp4 remuxed with a 90 degree display matrix.
@@ -327,6 +342,8 @@ TEST_F(Host, HelpExitsZeroAndNamesDefaults) {
     EXPECT_NE(r.out.find("Usage: aerohost -f PLUGIN.so IN"), std::string::npos);
     EXPECT_NE(r.out.find("default 18"), std::string::npos);
     EXPECT_NE(r.out.find("default medium"), std::string::npos);
+    EXPECT_NE(r.out.find("[stats] pass=P stage=NAME frames=N ms_per_frame=X.XXX"), std::string::npos);
+    EXPECT_NE(r.out.find("--packed"), std::string::npos);
 }
 
 TEST_F(Host, NoArgumentsIsUsageError) {
@@ -422,18 +439,117 @@ TEST_F(Host, OddSize641x481KeepsSizeAndFrames) {
               "yuv444p");
 }
 
-TEST_F(Host, TenBit422SourceIsConverted) {
+// The fake plugin's log says which pixel format, range and siting the host chose.
+std::string log_field(const std::string& log, const std::string& key) {
+    std::istringstream ss(slurp(log));
+    std::string line;
+    while (std::getline(ss, line))
+        if (line.compare(0, key.size() + 1, key + " ") == 0) return line.substr(key.size() + 1);
+    return "";
+}
+
+std::string stream_fields(const std::string& file, const std::string& fields) {
+    return ffprobe({"-select_streams", "v:0", "-show_entries", "stream=" + fields, "-of", "csv=p=0", file});
+}
+
+// Planar sources go through in their own format: 10-bit 4:2:2 stays 10-bit 4:2:2.
+TEST_F(Host, TenBit422SourceKeepsItsFormat) {
     const std::string in = hi10_clip(), out = path("hi10.mp4");
     Result r = host({in, "-o", out, "--preset", "veryfast"});
     ASSERT_EQ(r.code, 0) << describe(r);
     check_passthrough(in, out, false);
     Decoded a = decode(in, {12}), b = decode(out, {12});
     ASSERT_EQ(b.frames.size(), 1u);
-    // The output is 8-bit 4:2:0: the vertical chroma resolution of the 4:2:2
-    // source is halved, which testsrc2's sharp colour edges feel (~34 dB).
-    EXPECT_GT(psnr(a.frames[0], b.frames[0]), 31.0);
-    EXPECT_EQ(ffprobe({"-select_streams", "v:0", "-show_entries", "stream=pix_fmt", "-of", "csv=p=0", out}),
-              "yuv420p");
+    EXPECT_GT(psnr(a.frames[0], b.frames[0]), 38.0);  // no chroma halving, no conversion
+    EXPECT_EQ(stream_fields(out, "pix_fmt"), "yuv422p10le");
+    EXPECT_EQ(log_field(out + ".log", "pixfmt"), "7");  // AEROSTAB_PIX_YUV422P10
+}
+
+TEST_F(Host, TenBit420SourceStaysTenBitWithItsColourTags) {
+    const std::string in = hi10_420_clip(), out = path("hi10-420.mp4");
+    Result r = host({in, "-o", out, "--preset", "veryfast"});
+    ASSERT_EQ(r.code, 0) << describe(r);
+    check_passthrough(in, out, true);
+    EXPECT_EQ(stream_fields(out, "pix_fmt,profile"), "High 10,yuv420p10le");
+    EXPECT_EQ(stream_fields(out, "color_range,color_space,color_transfer,color_primaries"),
+              stream_fields(in, "color_range,color_space,color_transfer,color_primaries"));
+    EXPECT_EQ(stream_fields(out, "color_space"), "bt709");
+    EXPECT_EQ(log_field(out + ".log", "pixfmt"), "6");  // AEROSTAB_PIX_YUV420P10
+    EXPECT_EQ(log_field(out + ".log", "range"), "0");   // limited
+    Decoded a = decode(in, {7}), b = decode(out, {7});
+    ASSERT_EQ(b.frames.size(), 1u);
+    EXPECT_GT(psnr(a.frames[0], b.frames[0]), 38.0);
+    // The plugin's output really is what is encoded: its negative comes out.
+    Result n = host({in, "-o", path("neg.mp4"), "-p", "invert=1", "--preset", "veryfast"});
+    ASSERT_EQ(n.code, 0) << describe(n);
+    Decoded c = decode(path("neg.mp4"), {7});
+    media::Frame neg = a.frames[0];
+    for (auto& v : neg.data) v = uint8_t(255 - v);
+    EXPECT_GT(psnr(neg, c.frames[0]), 30.0);
+}
+
+TEST_F(Host, FullRangeSourceStaysFullRange) {
+    const std::string in = full_range_clip(), out = path("full.mp4");
+    ASSERT_EQ(stream_fields(in, "pix_fmt"), "yuvj420p");
+    Result r = host({in, "-o", out, "--preset", "veryfast"});
+    ASSERT_EQ(r.code, 0) << describe(r);
+    check_passthrough(in, out, false);
+    EXPECT_EQ(log_field(out + ".log", "pixfmt"), "3");  // AEROSTAB_PIX_YUV420P
+    EXPECT_EQ(log_field(out + ".log", "range"), "1");   // full
+    EXPECT_EQ(stream_fields(out, "color_range"), "pc");
+    Decoded a = decode(in, {9}), b = decode(out, {9});
+    ASSERT_EQ(b.frames.size(), 1u);
+    EXPECT_GT(psnr(a.frames[0], b.frames[0]), 38.0);
+}
+
+// --packed: the BGR round trip of older plugins, 8-bit 4:2:0 out.
+TEST_F(Host, PackedOptionConvertsToBgrAndBack) {
+    const std::string in = hi10_420_clip(), out = path("packed.mp4");
+    Result r = host({in, "-o", out, "--preset", "veryfast", "--packed"});
+    ASSERT_EQ(r.code, 0) << describe(r);
+    check_passthrough(in, out, true);
+    EXPECT_EQ(log_field(out + ".log", "pixfmt"), "1");  // AEROSTAB_PIX_BGR24
+    EXPECT_EQ(stream_fields(out, "pix_fmt"), "yuv420p");
+}
+
+// --stats: one line per stage and pass, in the form a benchmark script parses;
+// the plugin's own stages (stage_times) follow the host's.
+TEST_F(Host, StatsLinesParse) {
+    const std::string in = basic_clip();
+    for (const bool packed : {false, true}) {
+        std::vector<std::string> args = {in, "-o", path("stats.mp4"), "--preset", "ultrafast", "--stats"};
+        if (packed) args.push_back("--packed");
+        Result r = host(args);
+        ASSERT_EQ(r.code, 0) << describe(r);
+        std::istringstream ss(r.err);
+        std::string line;
+        std::vector<std::string> seen;
+        double convert_ms = -1;
+        const std::regex re(R"(\[stats\] pass=([12]) stage=([A-Za-z_][A-Za-z0-9_]*) frames=([0-9]+) ms_per_frame=([0-9]+\.[0-9]{3}))");
+        while (std::getline(ss, line)) {
+            if (line.rfind("[stats]", 0) != 0) continue;
+            std::smatch m;
+            ASSERT_TRUE(std::regex_match(line, m, re)) << "unparsable: " << line;
+            EXPECT_EQ(m[3].str(), "75") << line;
+            seen.push_back(m[1].str() + ":" + m[2].str());
+            if (m[2] == "convert" && m[1] == "2") convert_ms = std::stod(m[4].str());
+            if (m[2] == "fake_look" || m[2] == "fake_copy") {
+                EXPECT_EQ(m[4].str(), "0.500") << line;
+            }
+        }
+        const std::vector<std::string> want = {"1:decode", "1:convert", "1:plugin", "1:fake_look", "2:decode",
+                                               "2:convert", "2:plugin",  "2:encode", "2:fake_copy"};
+        EXPECT_EQ(seen, want) << r.err;
+        if (packed) {
+            EXPECT_GT(convert_ms, 0.0) << "BGR both ways costs something";
+        } else {
+            EXPECT_EQ(convert_ms, 0.0) << "yuv420p goes through without conversion";
+        }
+    }
+    // Without --stats: no such lines.
+    Result q = host({in, "-o", path("quiet.mp4"), "--preset", "ultrafast"});
+    ASSERT_EQ(q.code, 0) << describe(q);
+    EXPECT_EQ(q.err.find("[stats]"), std::string::npos) << q.err;
 }
 
 TEST_F(Host, VariableFrameRateTimestampsKept) {

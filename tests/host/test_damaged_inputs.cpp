@@ -389,15 +389,37 @@ TEST_F(Damaged, TruncatedTransportStreamKeepsEveryDecodableFrame) {
 }
 
 TEST_F(Damaged, TruncatedInputWithSeparatePasses) {
-    // pass 2 alone meets the same frames pass 1 analysed
+    // pass 2 alone meets the same frames pass 1 analysed: it takes their count
+    // from the log, not from the container (whose index says 90)
     const std::string in = damaged("cut68.mp4", {"truncate", mp4_clip()}, {"--fraction", "0.68"});
-    const Result r1 = host(FAKE_PLUGIN, {in, "--pass", "1", "--log", path("a.log")});
-    ASSERT_EQ(r1.code, 0) << describe(r1);
-    EXPECT_NE(r1.out.find("input ends early"), std::string::npos) << r1.out;
-    const Result r2 = host(FAKE_PLUGIN, {in, "--pass", "2", "--log", path("a.log"), "-o", path("out.mp4")});
-    ASSERT_EQ(r2.code, 0) << describe(r2);
-    EXPECT_NE(r2.out.find("input ends early"), std::string::npos) << r2.out;
-    expect_same_frames(in, path("out.mp4"));
+    for (const char* plugin : {FAKE_PLUGIN, kStabPlugin}) {
+        fs::remove(path("out.mp4"));
+        const Result r1 = host(plugin, {in, "--pass", "1", "--log", path("a.log")});
+        ASSERT_EQ(r1.code, 0) << describe(r1);
+        EXPECT_NE(r1.out.find("input ends early"), std::string::npos) << r1.out;
+        const Result r2 = host(plugin, {in, "--pass", "2", "--log", path("a.log"), "-o", path("out.mp4")});
+        ASSERT_EQ(r2.code, 0) << plugin << "\n" << describe(r2);
+        EXPECT_NE(r2.out.find("input ends early"), std::string::npos) << r2.out;
+        expect_same_frames(in, path("out.mp4"));
+    }
+}
+
+// ... but when the frames really differ from the log's (a log of the whole
+// recording, pass 2 over a truncated copy), pass 2 refuses and leaves nothing.
+TEST_F(Damaged, PassTwoAloneRefusesAnotherFrameCountThanTheLogs) {
+    const std::string whole = mp4_clip();
+    const std::string cut = damaged("cut68.mp4", {"truncate", whole}, {"--fraction", "0.68"});
+    const size_t decodable = ffmpeg_decoded_frames(cut);
+    for (const char* plugin : {FAKE_PLUGIN, kStabPlugin}) {
+        const Result r1 = host(plugin, {whole, "--pass", "1", "--log", path("whole.log")});
+        ASSERT_EQ(r1.code, 0) << describe(r1);
+        const Result r2 = host(plugin, {cut, "--pass", "2", "--log", path("whole.log"), "-o", path("out.mp4")});
+        EXPECT_EQ(r2.code, 1) << describe(r2);
+        const std::string want = "aerohost: pass 2 decoded " + std::to_string(decodable) + " frames of '" + cut +
+                                 "', but the log '" + path("whole.log") + "' has 90";
+        EXPECT_NE(r2.out.find(want), std::string::npos) << "expected\n" << want << "\nin\n" << r2.out;
+        expect_only({"whole.log"});
+    }
 }
 
 // --- corrupt bytes, dropped packets ----------------------------------------------------------
@@ -461,8 +483,9 @@ TEST_F(Damaged, FrozenFramesShowNoMotionAndEveryFrameIsKept) {
 
 // --- sizes and chroma formats ---------------------------------------------------------------
 
-// Output pixel formats (see README / media.hpp): yuv420p for even sizes
-// whatever the input's chroma, yuv444p for odd sizes; always 8-bit.
+// Output pixel formats (see README / media.hpp): a planar YUV source keeps its
+// chroma format and depth (yuv444p for odd sizes that 4:2:0 cannot code);
+// other sources come out yuv420p (yuv444p for odd sizes), 8-bit.
 TEST_F(Damaged, Tiny16x16) {
     const std::string in = format_clip("tiny16.mp4", "16x16", 20, "yuv420p");
     stabilize(in);
@@ -483,14 +506,60 @@ TEST_F(Damaged, Chroma422EightBit) {
     const std::string in = format_clip("c422.mp4", "320x240", 20, "yuv422p");
     ASSERT_EQ(stream_field(in, "pix_fmt"), "yuv422p");
     stabilize(in);
-    EXPECT_EQ(stream_field(path("out.mp4"), "pix_fmt"), "yuv420p");
+    EXPECT_EQ(stream_field(path("out.mp4"), "pix_fmt"), "yuv422p");
 }
 
 TEST_F(Damaged, Chroma444EightBit) {
     const std::string in = format_clip("c444.mp4", "320x240", 20, "yuv444p");
     ASSERT_EQ(stream_field(in, "pix_fmt"), "yuv444p");
     stabilize(in);
+    EXPECT_EQ(stream_field(path("out.mp4"), "pix_fmt"), "yuv444p");
+}
+
+// A source format with no planar path (NV12 here) goes through BGR and comes out yuv420p.
+TEST_F(Damaged, Nv12SourceFallsBackToBgr) {
+    const std::string in = ffmpeg_clip("nv12.mkv", {"-f", "lavfi", "-i", "testsrc2=size=320x240:rate=25", "-frames:v",
+                                                    "12", "-pix_fmt", "nv12", "-c:v", "rawvideo"});
+    ASSERT_EQ(stream_field(in, "pix_fmt"), "nv12");
+    stabilize(in);
     EXPECT_EQ(stream_field(path("out.mp4"), "pix_fmt"), "yuv420p");
+}
+
+// 10-bit end to end with the real plugin: a 10-bit H.264 clip with known
+// shake (the bundled still, cropped by +-12 x +-9 px sinusoids) comes out
+// 10-bit, every frame at its time, with its colour tags, and stabilized
+// (aeroeval shake, registered to the still).
+TEST_F(Damaged, TenBitShakyClipIsStabilizedInTenBits) {
+#if !defined(REAL_PLUGIN) || !defined(AEROEVAL_BIN)
+    GTEST_SKIP() << "needs the real plugin and aeroeval (the whole project)";
+#else
+    const std::string still = AEROSTAB_SAMPLES_DIR "/aero1.jpg";
+    const std::string in = ffmpeg_clip("shaky10.mp4", {"-loop", "1", "-framerate", "25", "-i", still, "-frames:v", "60",
+                                                       "-vf", "crop=576:432:32+12*sin(n*1.7):24+9*cos(n*2.3)",
+                                                       "-pix_fmt", "yuv420p10le", "-c:v", "libx264", "-preset",
+                                                       "veryfast", "-crf", "16", "-color_primaries", "bt709",
+                                                       "-color_trc", "bt709", "-colorspace", "bt709"});
+    ASSERT_EQ(stream_field(in, "pix_fmt"), "yuv420p10le");
+    const Result r = stabilize(in);
+    ASSERT_EQ(r.code, 0);
+    const std::string out = path("out.mp4");
+    EXPECT_EQ(stream_field(out, "pix_fmt"), "yuv420p10le");
+    EXPECT_EQ(stream_field(out, "profile"), "High 10");
+    EXPECT_EQ(stream_field(out, "color_space,color_transfer,color_primaries"), "bt709,bt709,bt709");
+    auto shake = [&](const std::string& video) {
+        const Result s = run({AEROEVAL_BIN, "shake", video, "--image", still, "--json", "-", "--quiet"});
+        EXPECT_EQ(s.code, 0) << describe(s);
+        std::smatch m;
+        if (!std::regex_search(s.out, m, std::regex("\"shake_px\"\\s*:\\s*([0-9.eE+-]+)"))) return -1.0;
+        return std::stod(m[1].str());
+    };
+    const double before = shake(in), after = shake(out);
+    std::printf("[ figures  ] 10-bit clip: residual shake %.3f px in, %.3f px out\n", before, after);
+    EXPECT_GT(before, 4.0);
+    EXPECT_GE(after, 0.0);
+    EXPECT_LT(after, 0.25 * before);
+    EXPECT_LT(after, 0.5);
+#endif
 }
 
 TEST_F(Damaged, Short4K) {
