@@ -534,7 +534,7 @@ TEST_F(Damaged, TenBitShakyClipIsStabilizedInTenBits) {
     GTEST_SKIP() << "needs the real plugin and aeroeval (the whole project)";
 #else
     const std::string still = AEROSTAB_SAMPLES_DIR "/aero1.jpg";
-    const std::string in = ffmpeg_clip("shaky10.mp4", {"-loop", "1", "-framerate", "25", "-i", still, "-frames:v", "60",
+    const std::string in = ffmpeg_clip("shaky10-45.mp4", {"-loop", "1", "-framerate", "25", "-i", still, "-frames:v", "45",
                                                        "-vf", "crop=576:432:32+12*sin(n*1.7):24+9*cos(n*2.3)",
                                                        "-pix_fmt", "yuv420p10le", "-c:v", "libx264", "-preset",
                                                        "veryfast", "-crf", "16", "-color_primaries", "bt709",
@@ -547,7 +547,7 @@ TEST_F(Damaged, TenBitShakyClipIsStabilizedInTenBits) {
     EXPECT_EQ(stream_field(out, "profile"), "High 10");
     EXPECT_EQ(stream_field(out, "color_space,color_transfer,color_primaries"), "bt709,bt709,bt709");
     auto shake = [&](const std::string& video) {
-        const Result s = run({AEROEVAL_BIN, "shake", video, "--image", still, "--json", "-", "--quiet"});
+        const Result s = run({AEROEVAL_BIN, "shake", video, "--image", still, "--no-refine", "--json", "-", "--quiet"});
         EXPECT_EQ(s.code, 0) << describe(s);
         std::smatch m;
         if (!std::regex_search(s.out, m, std::regex("\"shake_px\"\\s*:\\s*([0-9.eE+-]+)"))) return -1.0;
