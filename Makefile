@@ -3,7 +3,7 @@ BUILD ?= build
 JOBS ?= $(shell nproc)
 CMAKE_FLAGS ?=
 
-.PHONY: all deps build demo test sanitize fuzz clean
+.PHONY: all deps build demo test bench sanitize fuzz clean
 
 all: build
 
@@ -17,6 +17,13 @@ build: deps
 # Stabilizes the bundled sample into out/aero_shaky.stab.mp4 and prints its residual shake.
 demo: build
 	scripts/demo.sh $(BUILD)
+
+# Speed and memory benchmark, figures only (scripts/bench_speed.sh; about 15
+# minutes): aerohost against a bare x264 transcode and vid.stab on generated 480p,
+# 720p, 1080p and depth clips, per-stage figures, core_bench. BENCH_FRAMES,
+# BENCH_RUNS, BENCH_SET, BENCH_DIR, BENCH_SHAKE, BENCH_LONG=1 pass through the environment.
+bench: build
+	scripts/bench_speed.sh $(BUILD)
 
 CTEST_ARGS ?=
 test: build

@@ -9,10 +9,11 @@ PACKAGES=(
   libopencv-dev libeigen3-dev
   libavformat-dev libavcodec-dev libswscale-dev libavutil-dev
   libgtest-dev
+  libbenchmark-dev  # bench/core_bench (optional target, built when found; make bench runs it)
   ffmpeg            # test clips and the vid.stab / deshake baselines
   libopencv-videostab-dev  # aeroeval videostab: the OpenCV baseline (libopencv-dev pulls it in too)
   gnuplot-nox       # aeroeval compare: the per-frame PSNR plot (PNG)
-  time              # scripts/longrun.sh: peak memory (/usr/bin/time -v)
+  time              # scripts/longrun.sh, scripts/bench_speed.sh: wall time and peak memory (GNU /usr/bin/time)
   clang libclang-rt-14-dev  # make fuzz: clang and its libFuzzer runtime
   # frei0r filter (plugin/src/frei0r_adapter.cpp) and its tests in real hosts:
   frei0r-plugins-dev               # frei0r.h
