@@ -18,8 +18,8 @@ build: deps
 demo: build
 	scripts/demo.sh $(BUILD)
 
-# Speed and memory benchmark, figures only (scripts/bench_speed.sh; about 15
-# minutes): aerohost against a bare x264 transcode and vid.stab on generated 480p,
+# Speed and memory benchmark, figures only (scripts/bench_speed.sh; 15-17
+# minutes on 2 quiet cores): aerohost against a bare x264 transcode and vid.stab on generated 480p,
 # 720p, 1080p and depth clips, per-stage figures, core_bench. BENCH_FRAMES,
 # BENCH_RUNS, BENCH_SET, BENCH_DIR, BENCH_SHAKE, BENCH_LONG=1 pass through the environment.
 bench: build

@@ -39,11 +39,14 @@
 # `[stats] pass=P stage=S frames=N ms_per_frame=X` lines on stderr make the
 # per-stage table (skipped with a note when aerohost has no --stats).
 #
-# Duration with the defaults on the 2-core machine: about 3 minutes of clip
-# generation (the depth clip is ray-cast: ~90 s of one core), 11-12 minutes of
-# timed runs when the machine is quiet, ~1 minute of shake measures and 1 of
-# core_bench: about 15 minutes (BENCH_RUNS=1 or BENCH_FRAMES=150 halve the timed part).
-# Figures from a busy machine are noisy: the load average is printed before and after.
+# Duration with the defaults on the 2-core machine: the commands take about 1300
+# CPU seconds (3 runs x 4 clips x 300 frames; the ideal on 2 cores is 11 minutes),
+# plus clip generation (the depth clip is ray-cast: ~90 s of one core, made while
+# the flat ones are), the --stats runs, ~2 minutes of shake and core_bench: about
+# 15-17 minutes when the machine is quiet; 34 minutes were measured with the load
+# average at 9-13 from other work. BENCH_FRAMES=150 or BENCH_RUNS=1 brings it
+# under 10 minutes. Figures from a busy machine are noisy: the load average is
+# printed before and after, and the CPU seconds vary less than the walls.
 set -euo pipefail
 BUILD=${1:-build}
 cd "$(dirname "$0")/.."
@@ -222,7 +225,10 @@ fps() { awk -v n="$1" -v t="$2" 'BEGIN { if (t == "-" || t == 0) print "-"; else
 mb() { awk -v k="$1" 'BEGIN { if (k == "-") print "-"; else printf "%.0f", k / 1024 }'; }
 cell() {  # median (min-max) of the wall times
   local m; m=$(figure "$1" "$2" 4 med)
-  if [ "$m" = - ]; then echo "failed"; return; fi
+  if [ "$m" = - ]; then  # no figure: failed runs, or a run that did not take place
+    if grep -q "^$1 $2 .* FAIL" "$TIMES"; then echo failed; else echo -; fi
+    return
+  fi
   if [ "$(figure "$1" "$2" 4 n)" -gt 1 ]; then
     printf '%.2f (%.2f-%.2f)' "$m" "$(figure "$1" "$2" 4 min)" "$(figure "$1" "$2" 4 max)"
   else
