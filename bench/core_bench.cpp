@@ -36,6 +36,7 @@
 #include <opencv2/video/tracking.hpp>
 
 #include "aerostab/border_filler.hpp"
+#include "aerostab/planar.hpp"
 #include "aerostab/feature_detector.hpp"
 #include "aerostab/matcher.hpp"
 #include "aerostab/motion_model.hpp"
@@ -295,7 +296,7 @@ void BM_WarpBGR(benchmark::State& st) {
     const cv::Matx23d m = correction(p.bgr.size());
     cv::Mat out;
     for (auto _ : st) {
-        filler->warp(p.bgr, out, m, cv::INTER_LINEAR);
+        filler->warp(p.bgr, out, m, cv::INTER_LINEAR, BorderFiller::packed_black(3));
         benchmark::DoNotOptimize(out.data);
     }
     per_frame(st);
@@ -311,16 +312,14 @@ void BM_WarpYUV420(benchmark::State& st) {
     const cv::Mat v = yuv.rowRange(h + h / 4, h + h / 2).reshape(1, h / 2);
     auto filler = make_border_filler("black");
     const cv::Matx23d my = correction({w, h});
-    // Chroma sample centres sit at 2x+0.5 of luma (MPEG-2/H.264 horizontal
-    // siting aside): c' = (M (2c + 0.5) - 0.5) / 2.
-    cv::Matx23d mc = my;
-    mc(0, 2) = (my(0, 0) * 0.5 + my(0, 1) * 0.5 + my(0, 2) - 0.5) * 0.5;
-    mc(1, 2) = (my(1, 0) * 0.5 + my(1, 1) * 0.5 + my(1, 2) - 0.5) * 0.5;
+    // The plugin's own plane geometry (4:2:0, left-sited chroma, limited range).
+    const auto planes = yuv_planes(1, 1, ChromaSiting::Left, false, 8);
+    const cv::Matx23d mc = plane_affine(my, planes[1]);
     cv::Mat oy, ou, ov;
     for (auto _ : st) {
-        filler->warp(y, oy, my, cv::INTER_LINEAR);
-        filler->warp(u, ou, mc, cv::INTER_LINEAR);
-        filler->warp(v, ov, mc, cv::INTER_LINEAR);
+        filler->warp(y, oy, my, cv::INTER_LINEAR, planes[0].black);
+        filler->warp(u, ou, mc, cv::INTER_LINEAR, planes[1].black);
+        filler->warp(v, ov, mc, cv::INTER_LINEAR, planes[2].black);
         benchmark::DoNotOptimize(oy.data);
         benchmark::DoNotOptimize(ov.data);
     }

@@ -106,6 +106,9 @@ TrackFrame prepare_track_frame(const cv::Mat& gray, const PointTrackerParams& p)
     auto gftt = cv::GFTTDetector::create(4 * p.points, 0.01, p.min_distance, 3);
     std::vector<cv::KeyPoint> kps;
     gftt->detect(gray, kps);
+    kps.erase(std::remove_if(kps.begin(), kps.end(),
+                             [&](const cv::KeyPoint& k) { return k.response < p.min_corner_strength; }),
+              kps.end());
     f.corners = spread_order(std::move(kps), gray.size(), p.grid_cols);
     return f;
 }

@@ -28,6 +28,12 @@ struct PointTrackerParams {
     int levels = 3;             // pyramid levels above the base (handles ~60 px per frame with the prediction)
     double max_fb_error = 0.7;  // forward-backward disagreement (px) above which a track is dropped
     double min_distance = 3.0;  // a new corner this close to a tracked point adds nothing
+    // Weakest corner kept (the structure tensor's smaller eigenvalue as
+    // OpenCV scales it). GFTT's own threshold is relative to the frame's
+    // strongest corner, so a blurred or blank frame would still give
+    // "corners"; on aero1 at 480 px the corners' median is 2.7e-3, at 1/5 of
+    // the contrast 1.1e-4, after a blur of sigma 25 the strongest is 7.8e-6.
+    double min_corner_strength = 1e-5;
     double point_size = 4.0;    // KeyPoint::size given to tracked points (the residual noise model's reference)
 };
 
