@@ -45,7 +45,7 @@ sanitize:
 	rm -rf $(SAN_REPORTS) && mkdir -p $(SAN_REPORTS)
 	@status=0; \
 	ASAN_OPTIONS=log_path=$(SAN_REPORTS)/asan UBSAN_OPTIONS=log_path=$(SAN_REPORTS)/ubsan:print_stacktrace=1 \
-	  $(MAKE) test BUILD=build-asan CMAKE_FLAGS="-DAEROSTAB_SANITIZE=ON -DCMAKE_BUILD_TYPE=RelWithDebInfo" \
+	  $(MAKE) test BUILD=build-asan CMAKE_FLAGS="-DAEROSTAB_SANITIZE=ON -DAEROSTAB_BUILD_BENCH=OFF -DCMAKE_BUILD_TYPE=RelWithDebInfo" \
 	    CTEST_ARGS='-E "$(SAN_SKIP)"' || status=$$?; \
 	if [ -n "$$(ls -A $(SAN_REPORTS))" ]; then \
 	  echo "sanitize: sanitizer reports in $(SAN_REPORTS):"; head -n 60 $(SAN_REPORTS)/*; status=1; fi; \
