@@ -103,6 +103,15 @@ struct PixelLayout {
     int shift_x = 0, shift_y = 0, bits = 8;  // planar
 };
 
+// A host may pass any value in an enum field; loading one that is not an
+// enumerator is undefined behaviour in C++, so the bytes are read as an int.
+int32_t raw_pixfmt(const aerostab_pixfmt& f) {
+    int32_t v = 0;
+    static_assert(sizeof(aerostab_pixfmt) == sizeof(int32_t), "enum of int size");
+    std::memcpy(&v, &f, sizeof v);
+    return v;
+}
+
 bool pixel_layout(int32_t f, PixelLayout& p) {
     p = PixelLayout{};
     switch (f) {
@@ -127,8 +136,9 @@ aerostab_status check_info(aerostab_instance* inst, const aerostab_stream_info* 
         return fail(inst, AEROSTAB_ERR_INVALID_ARGUMENT,
                     "frame size " + std::to_string(info->width) + "x" + std::to_string(info->height) + " unsupported");
     PixelLayout p;
-    if (!pixel_layout(info->pixfmt, p))
-        return fail(inst, AEROSTAB_ERR_INVALID_ARGUMENT, "unsupported pixel format " + std::to_string(info->pixfmt));
+    if (!pixel_layout(raw_pixfmt(info->pixfmt), p))
+        return fail(inst, AEROSTAB_ERR_INVALID_ARGUMENT,
+                    "unsupported pixel format " + std::to_string(raw_pixfmt(info->pixfmt)));
     if (info->fps_num < 0 || info->fps_den < 0) return fail(inst, AEROSTAB_ERR_INVALID_ARGUMENT, "negative frame rate");
     out = aerostab_stream_info{};
     std::memcpy(&out, info, offsetof(aerostab_stream_info, color_range));
@@ -158,7 +168,7 @@ void set_planes(aerostab_instance* inst) {
 aerostab_status check_frame(aerostab_instance* inst, const aerostab_frame* f, const char* which) {
     const std::string w = which;
     if (!f) return fail(inst, AEROSTAB_ERR_INVALID_ARGUMENT, "NULL " + w + " frame");
-    if (f->pixfmt != inst->info.pixfmt)
+    if (raw_pixfmt(f->pixfmt) != inst->info.pixfmt)
         return fail(inst, AEROSTAB_ERR_INVALID_ARGUMENT, w + " frame pixel format differs from the pass's");
     if (f->width != inst->info.width || f->height != inst->info.height)
         return fail(inst, AEROSTAB_ERR_INVALID_ARGUMENT,
