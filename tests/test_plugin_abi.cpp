@@ -14,15 +14,9 @@
 #include <opencv2/imgproc.hpp>
 
 #include "aerostab_plugin.h"
+#include "plugin_loader.hpp"
 
 namespace {
-
-const aerostab_api* load() {
-    static void* handle = dlopen(AEROSTAB_PLUGIN_PATH, RTLD_NOW | RTLD_LOCAL);
-    if (!handle) return nullptr;
-    auto entry = reinterpret_cast<aerostab_get_api_fn>(dlsym(handle, AEROSTAB_ENTRY_SYMBOL));
-    return entry ? entry(AEROSTAB_ABI_VERSION) : nullptr;
-}
 
 // A textured world and frames that look at it through a shaking camera.
 struct ShakyClip {

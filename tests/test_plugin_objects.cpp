@@ -16,16 +16,10 @@
 #include <opencv2/imgproc.hpp>
 
 #include "aerostab_plugin.h"
+#include "plugin_loader.hpp"
 #include "planar_frames.hpp"
 
 namespace {
-
-const aerostab_api* load() {
-    static void* handle = dlopen(AEROSTAB_PLUGIN_PATH, RTLD_NOW | RTLD_LOCAL);
-    if (!handle) return nullptr;
-    auto entry = reinterpret_cast<aerostab_get_api_fn>(dlsym(handle, AEROSTAB_ENTRY_SYMBOL));
-    return entry ? entry(AEROSTAB_ABI_VERSION) : nullptr;
-}
 
 // A textured ground under a shaking camera, with two vehicles driving over it.
 struct MoverClip {

@@ -18,18 +18,12 @@
 #include <opencv2/imgproc.hpp>
 
 #include "aerostab_plugin.h"
+#include "plugin_loader.hpp"
 #include "planar_frames.hpp"
 
 using namespace planar_test;
 
 namespace {
-
-const aerostab_api* load() {
-    static void* handle = dlopen(AEROSTAB_PLUGIN_PATH, RTLD_NOW | RTLD_LOCAL);
-    if (!handle) return nullptr;
-    auto entry = reinterpret_cast<aerostab_get_api_fn>(dlsym(handle, AEROSTAB_ENTRY_SYMBOL));
-    return entry ? entry(AEROSTAB_ABI_VERSION) : nullptr;
-}
 
 std::string temp_path(const char* name) { return std::string(testing::TempDir()) + name; }
 
@@ -69,16 +63,7 @@ aerostab_frame bgr_desc(cv::Mat& m, int64_t index) {
     return f;
 }
 
-aerostab_stream_info bgr_info(int64_t n) {
-    aerostab_stream_info s{};
-    s.width = W;
-    s.height = H;
-    s.pixfmt = AEROSTAB_PIX_BGR24;
-    s.fps_num = 25;
-    s.fps_den = 1;
-    s.frame_count = n;
-    return s;
-}
+aerostab_stream_info bgr_info(int64_t n) { return info(W, H, AEROSTAB_PIX_BGR24, n); }  // range, siting: ignored for packed
 
 // A log of n frames at W x H whose frame `at` moves by (angle, tx, ty) and
 // the next one back: the corrections there rotate and translate.

@@ -292,7 +292,6 @@ Correspondences Analyzer::track_into(const TrackFrame& track, const cv::Mat& gra
                                          return cv::Point2f(static_cast<float>(p.x), static_cast<float>(p.y));
                                      },
                                      cur.keypoints);
-    cur.descriptors.release();
     // Few survivors: a jump LK could not follow, or another scene. Descriptors
     // find the first; the second fails there too and becomes a cut.
     const size_t enough = std::max<size_t>(4 * static_cast<size_t>(params_.ransac.min_inliers), prev_.keypoints.size() / 5);
@@ -301,6 +300,21 @@ Correspondences Analyzer::track_into(const TrackFrame& track, const cv::Mat& gra
         return match_fallback(prev_gray_, gray, cur);
     }
     return m;
+}
+
+void Analyzer::remember(int64_t index, bool blank, Features cur, TrackFrame track, const cv::Mat& gray,
+                        const cv::Mat& thumb) {
+    if (!blank) {
+        // The last frame with texture: what a frame after blank ones is matched
+        // against (its descriptors, or with tracking its grey for the fallback).
+        if (lk_) ref_gray_ = gray;
+        else ref_ = cur;  // shares the descriptor data: features are never modified
+        ref_thumb_ = thumb;
+        ref_index_ = index;
+    }
+    prev_ = std::move(cur);
+    prev_track_ = std::move(track);
+    if (lk_) prev_gray_ = gray;
 }
 
 FrameAnalysis Analyzer::estimate(int64_t index, Features cur, TrackFrame track, const cv::Mat& gray,
@@ -324,15 +338,7 @@ FrameAnalysis Analyzer::estimate(int64_t index, Features cur, TrackFrame track, 
             const StageClock clock(times_.detection);
             r.tracks = objects_->process(index, {}, cur, gray, cv::Matx33d::eye(), false, {}).tracks;
         }
-        if (!blank) {
-            ref_ = cur;
-            ref_thumb_ = thumb;
-            ref_index_ = index;
-            ref_gray_ = gray;
-        }
-        prev_ = std::move(cur);
-        prev_track_ = std::move(track);
-        prev_gray_ = gray;
+        remember(index, blank, std::move(cur), std::move(track), gray, thumb);
         return r;
     }
     // After blank frames, match against the last frame with texture instead:
@@ -346,10 +352,7 @@ FrameAnalysis Analyzer::estimate(int64_t index, Features cur, TrackFrame track, 
     bool full = !lk_;
     if (lk_) {
         if (!blank) r.matches = track_into(track, gray, bridged, cur);
-        else {
-            cur.keypoints.clear();  // nothing to follow on a blank frame
-            cur.descriptors.release();
-        }
+        else cur.keypoints.clear();  // nothing to follow on a blank frame
     } else if (params_.match_radius > 0.0 && have_last_motion_ && !bridged) {
         const Similarity back = last_motion_.inverse();
         r.matches = match_guided(base, cur, params_.ratio, params_.match_radius * analysis_size_.width,
@@ -475,12 +478,6 @@ FrameAnalysis Analyzer::estimate(int64_t index, Features cur, TrackFrame track, 
     const cv::Mat& before = prev_blank ? ref_thumb_ : prev_thumb;
     const bool cut = !ok && !blank && params_.cut_similarity > 0.0 && !before.empty() &&
                      thumb_correlation(before, thumb) < params_.cut_similarity;
-    if (!blank) {
-        ref_ = cur;  // shares the descriptor data: features are never modified
-        ref_thumb_ = thumb;
-        ref_index_ = index;
-        ref_gray_ = gray;
-    }
     if (objects_) {
         const StageClock clock(times_.detection);
         // Bridged matches start from an older frame: the detector's chains restart.
@@ -492,9 +489,7 @@ FrameAnalysis Analyzer::estimate(int64_t index, Features cur, TrackFrame track, 
         for (const auto& d : fd.detections) r.detections.push_back(scale_box(d.box, fx, fy));
         r.tracks = std::move(fd.tracks);
     }
-    prev_ = std::move(cur);
-    prev_track_ = std::move(track);
-    prev_gray_ = gray;
+    remember(index, blank, std::move(cur), std::move(track), gray, thumb);
     if (cut) {
         r.record.flags |= kFlagCut;
         r.record.confidence = 0.0;

@@ -159,6 +159,9 @@ private:
     // tracking = "lk": the correspondences with the frame before (or, after
     // blank frames, the last with texture); fills cur's points.
     Correspondences track_into(const TrackFrame& track, const cv::Mat& gray, bool bridged, Features& cur);
+    // After a frame's estimate: it becomes the previous frame (and, with
+    // texture, the reference for frames after blank ones).
+    void remember(int64_t index, bool blank, Features cur, TrackFrame track, const cv::Mat& gray, const cv::Mat& thumb);
     // Detects and matches keypoints of base_gray and gray (tracking lost).
     Correspondences match_fallback(const cv::Mat& base_gray, const cv::Mat& gray, Features& cur);
 
