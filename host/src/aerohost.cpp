@@ -232,9 +232,14 @@ Options parse_args(int argc, char** argv) {
             if (i + 1 >= argc) usage_error(a + " needs " + what);
             return argv[++i];
         };
-        if (a == "-h" || a == "--help") o.help = true;
-        else if (a == "-q" || a == "--quiet") o.quiet = true;
-        else if (a == "--list-params") o.list_params = true;
+        // A switch given a value (--stats=0) is a mistake, not "on".
+        auto flag = [&]() {
+            if (has_inline) usage_error(a + " takes no value, got '" + a + "=" + inline_value + "'");
+            return true;
+        };
+        if (a == "-h" || a == "--help") o.help = flag();
+        else if (a == "-q" || a == "--quiet") o.quiet = flag();
+        else if (a == "--list-params") o.list_params = flag();
         else if (a == "-f" || a == "--plugin") o.plugin = value("a plugin file");
         else if (a == "-o" || a == "--output") o.output = value("an output file");
         else if (a == "--log") o.log = value("a log file");
@@ -246,9 +251,9 @@ Options parse_args(int argc, char** argv) {
             if (v == "input") o.tracks_stabilized = false;
             else if (v == "stabilized") o.tracks_stabilized = true;
             else usage_error("--tracks-coords must be input or stabilized, got '" + v + "'");
-        } else if (a == "--draw-tracks") o.draw_tracks = true;
-        else if (a == "--stats") o.stats = true;
-        else if (a == "--packed") o.packed = true;
+        } else if (a == "--draw-tracks") o.draw_tracks = flag();
+        else if (a == "--stats") o.stats = flag();
+        else if (a == "--packed") o.packed = flag();
         else if (a == "-p" || a == "--param") {
             std::string nv = value("name=value");
             size_t eq = nv.find('=');

@@ -364,6 +364,8 @@ TEST_F(Host, UnknownOptionAndBadCrfPresetAreUsageErrors) {
     expect_failure(host({in, "--pass", "3", "-o", path("o.mp4")}), 2, "--pass must be 1, 2 or both");
     expect_failure(host({in, "-o", path("o.unknownext")}), 2, "cannot tell an H.264-capable container format");
     expect_failure(host({in, "-o", path("o.webm")}), 2, "cannot tell an H.264-capable container format");
+    expect_failure(host({in, "--stats=0", "-o", path("o.mp4")}), 2, "--stats takes no value, got '--stats=0'");
+    expect_failure(host({in, "--packed=yes", "-o", path("o.mp4")}), 2, "--packed takes no value");
 }
 
 TEST_F(Host, ListParamsPrintsTable) {
