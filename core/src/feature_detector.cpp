@@ -6,12 +6,10 @@
 
 namespace aerostab {
 
-std::vector<int> select_spread(const std::vector<cv::KeyPoint>& kps, cv::Size size, int grid_cols, int max_total) {
+std::vector<int> spread_order(const std::vector<cv::KeyPoint>& kps, cv::Size size, int grid_cols) {
     const int n = static_cast<int>(kps.size());
     std::vector<int> order(n);
     std::iota(order.begin(), order.end(), 0);
-    if (n <= max_total) return order;
-
     const int cols = std::max(1, grid_cols);
     const int rows = std::max(1, static_cast<int>(std::lround(cols * double(size.height) / std::max(1, size.width))));
     const double cw = double(size.width) / cols, ch = double(size.height) / rows;
@@ -26,6 +24,17 @@ std::vector<int> select_spread(const std::vector<cv::KeyPoint>& kps, cv::Size si
     std::vector<int> rank_in_cell(rows * cols, 0), rank(n);
     for (int i : order) rank[i] = rank_in_cell[cell_of(kps[i])]++;
     std::stable_sort(order.begin(), order.end(), [&](int i, int j) { return rank[i] < rank[j]; });
+    return order;
+}
+
+std::vector<int> select_spread(const std::vector<cv::KeyPoint>& kps, cv::Size size, int grid_cols, int max_total) {
+    const int n = static_cast<int>(kps.size());
+    if (n <= max_total) {
+        std::vector<int> all(n);
+        std::iota(all.begin(), all.end(), 0);
+        return all;
+    }
+    std::vector<int> order = spread_order(kps, size, grid_cols);
     order.resize(max_total);
     std::sort(order.begin(), order.end());
     return order;

@@ -1,8 +1,6 @@
 #include "aerostab/point_tracker.hpp"
 
 #include <algorithm>
-#include <cmath>
-#include <numeric>
 
 #include <opencv2/features2d.hpp>
 #include <opencv2/video/tracking.hpp>
@@ -10,28 +8,6 @@
 namespace aerostab {
 
 namespace {
-
-// Corners in the order they should be taken: every grid cell gives its
-// strongest before any gives its second, so the points cover the frame.
-std::vector<cv::KeyPoint> spread_order(std::vector<cv::KeyPoint> kps, cv::Size size, int grid_cols) {
-    const int cols = std::max(1, grid_cols);
-    const int rows = std::max(1, static_cast<int>(std::lround(cols * double(size.height) / std::max(1, size.width))));
-    const double cw = double(size.width) / cols, ch = double(size.height) / rows;
-    std::stable_sort(kps.begin(), kps.end(), [](const cv::KeyPoint& a, const cv::KeyPoint& b) { return a.response > b.response; });
-    std::vector<int> count(rows * cols, 0), rank(kps.size());
-    for (size_t i = 0; i < kps.size(); ++i) {
-        const int cx = std::clamp(static_cast<int>(kps[i].pt.x / cw), 0, cols - 1);
-        const int cy = std::clamp(static_cast<int>(kps[i].pt.y / ch), 0, rows - 1);
-        rank[i] = count[cy * cols + cx]++;
-    }
-    std::vector<size_t> order(kps.size());
-    std::iota(order.begin(), order.end(), 0);
-    std::stable_sort(order.begin(), order.end(), [&](size_t a, size_t b) { return rank[a] < rank[b]; });
-    std::vector<cv::KeyPoint> out;
-    out.reserve(kps.size());
-    for (size_t i : order) out.push_back(kps[i]);
-    return out;
-}
 
 // Points by position, in cells of min_distance: "which point is this
 // close?" in constant time.
@@ -109,7 +85,8 @@ TrackFrame prepare_track_frame(const cv::Mat& gray, const PointTrackerParams& p)
     kps.erase(std::remove_if(kps.begin(), kps.end(),
                              [&](const cv::KeyPoint& k) { return k.response < p.min_corner_strength; }),
               kps.end());
-    f.corners = spread_order(std::move(kps), gray.size(), p.grid_cols);
+    f.corners.reserve(kps.size());
+    for (int i : spread_order(kps, gray.size(), p.grid_cols)) f.corners.push_back(kps[i]);
     return f;
 }
 

@@ -55,6 +55,10 @@ private:
 
 std::unique_ptr<FeatureDetector> make_feature_detector(const std::string& name, const DetectorParams& p);
 
+// Indices of all keypoints in the order they should be taken: every grid
+// cell gives its strongest before any gives its second.
+std::vector<int> spread_order(const std::vector<cv::KeyPoint>& kps, cv::Size size, int grid_cols);
+
 // Keeps at most `max_total` keypoints, the strongest of each grid cell first,
 // so the survivors cover the frame. Returns the indices kept, in input order.
 std::vector<int> select_spread(const std::vector<cv::KeyPoint>& kps, cv::Size size, int grid_cols, int max_total);
