@@ -37,6 +37,7 @@ find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(LIBAV REQUIRED IMPORTED_TARGET libavformat libavcodec libswscale libavutil)
 
+add_subdirectory(common)
 add_subdirectory(core)
 add_subdirectory(plugin)
 add_subdirectory(host)

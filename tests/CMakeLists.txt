@@ -22,6 +22,10 @@ target_link_libraries(core_tests PRIVATE aerostab_core GTest::gtest_main)
 target_compile_definitions(core_tests PRIVATE AEROSTAB_SAMPLES_DIR="${PROJECT_SOURCE_DIR}/samples")
 gtest_discover_tests(core_tests DISCOVERY_TIMEOUT 60)
 
+add_executable(common_tests test_common.cpp)
+target_link_libraries(common_tests PRIVATE aerostab_common GTest::gtest_main)
+gtest_discover_tests(common_tests DISCOVERY_TIMEOUT 60)
+
 # Moving-object detection and tracking (paper 4.2): the parts, and the whole
 # on generated shaky clips with known tracks (detection_fixture.hpp). The
 # clip tests take a few seconds each; they print their figures ("[ figures  ]").
