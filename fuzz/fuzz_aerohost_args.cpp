@@ -13,7 +13,7 @@
 #include <vector>
 
 #include "fuzz_util.hpp"
-#include "params.hpp"
+#include "param_registry.hpp"
 
 #define main aerohost_main
 #include "../host/src/aerohost.cpp"
@@ -46,13 +46,13 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
     }
     if (o.pass < 0 || o.pass > 2) fuzz::finding("parse_args accepted a bad --pass");
     if (o.crf < 0 || o.crf > 51) fuzz::finding("parse_args accepted a bad --crf");
-    std::map<std::string, std::string> values = aerostab::plugin::default_values();
+    aerostab::plugin::Settings settings;
     for (const auto& [name, value] : o.params) {
         if (name.empty()) fuzz::finding("parse_args accepted -p with an empty name");
         try {
-            (void)aerostab::plugin::set_value(values, name, value);
+            (void)aerostab::plugin::set_param(settings, name, value);
         } catch (const std::exception& e) {
-            fuzz::unexpected("set_value", e);
+            fuzz::unexpected("set_param", e);
         }
     }
     return 0;

@@ -1,5 +1,5 @@
 # aerostab.so: the C ABI (include/aerostab_plugin.h) over core/.
-add_library(aerostab_plugin MODULE src/plugin.cpp src/params.cpp)
+add_library(aerostab_plugin MODULE src/plugin.cpp src/param_registry.cpp)
 set_target_properties(aerostab_plugin PROPERTIES
   OUTPUT_NAME aerostab PREFIX ""
   CXX_VISIBILITY_PRESET hidden VISIBILITY_INLINES_HIDDEN ON
@@ -20,7 +20,7 @@ target_include_directories(aerostab_plugin_abi INTERFACE ${CMAKE_CURRENT_SOURCE_
 find_path(AEROSTAB_FREI0R_INCLUDE_DIR frei0r.h)
 option(AEROSTAB_BUILD_FREI0R "Build the frei0r filter (needs frei0r.h, Debian: frei0r-plugins-dev)" ON)
 if(AEROSTAB_BUILD_FREI0R AND AEROSTAB_FREI0R_INCLUDE_DIR)
-  add_library(aerostab_frei0r MODULE src/frei0r_adapter.cpp src/plugin.cpp src/params.cpp)
+  add_library(aerostab_frei0r MODULE src/frei0r_adapter.cpp src/plugin.cpp src/param_registry.cpp)
   set_target_properties(aerostab_frei0r PROPERTIES
     OUTPUT_NAME aerostab PREFIX ""
     CXX_VISIBILITY_PRESET hidden VISIBILITY_INLINES_HIDDEN ON

@@ -50,6 +50,14 @@ target_compile_definitions(plugin_tests PRIVATE AEROSTAB_PLUGIN_PATH="$<TARGET_F
 add_dependencies(plugin_tests aerostab_plugin)
 gtest_discover_tests(plugin_tests DISCOVERY_TIMEOUT 60)
 
+# The parameter registry, compiled in from the plugin's source, and through the ABI.
+add_executable(param_registry_tests test_param_registry.cpp ${PROJECT_SOURCE_DIR}/plugin/src/param_registry.cpp)
+target_include_directories(param_registry_tests PRIVATE ${PROJECT_SOURCE_DIR}/plugin/src ${PROJECT_SOURCE_DIR}/plugin/include)
+target_link_libraries(param_registry_tests PRIVATE aerostab_core GTest::gtest_main ${CMAKE_DL_LIBS} ${OpenCV_LIBS})
+target_compile_definitions(param_registry_tests PRIVATE AEROSTAB_PLUGIN_PATH="$<TARGET_FILE:aerostab_plugin>")
+add_dependencies(param_registry_tests aerostab_plugin)
+gtest_discover_tests(param_registry_tests DISCOVERY_TIMEOUT 60)
+
 foreach(sub host eval e2e frei0r)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${sub}/CMakeLists.txt)
     add_subdirectory(${sub})

@@ -161,7 +161,7 @@ TEST(PluginObjects, IntegratedTracksInTheLogAndThroughGetObjects) {
     std::stringstream text;
     text << in.rdbuf();
     EXPECT_NE(text.str().find("\nobject 20 "), std::string::npos);
-    EXPECT_NE(text.str().find("param objects integrated"), std::string::npos);
+    EXPECT_NE(text.str().find("param detect integrated"), std::string::npos);
 
     inst = api->create();
     ASSERT_EQ(api->set_param(inst, "log", log.c_str()), AEROSTAB_OK);

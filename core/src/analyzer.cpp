@@ -34,32 +34,6 @@ double ms_since(std::chrono::steady_clock::time_point t) {
 
 }  // namespace
 
-std::vector<std::pair<std::string, std::string>> AnalysisParams::describe() const {
-    auto d = [](double v) {
-        char b[32];
-        std::snprintf(b, sizeof b, "%.6g", v);
-        return std::string(b);
-    };
-    std::vector<std::pair<std::string, std::string>> out = {{"detector", detector}, {"tracking", tracking},
-            {"max_features", std::to_string(detector_params.max_features)},
-            {"grid", std::to_string(detector_params.grid_cols)},
-            {"contrast", d(detector_params.contrast_threshold)},
-            {"ratio", d(ratio)},
-            {"match_radius", d(match_radius)},
-            {"model", model},
-            {"ransac_alpha", d(ransac.alpha)},
-            {"ransac_sigma", d(ransac.sigma)},
-            {"ransac_p", d(ransac.confidence)},
-            {"ransac_max_iter", std::to_string(ransac.max_iterations)},
-            {"min_inliers", std::to_string(ransac.min_inliers)}};
-    if (tracking == "lk") out.emplace_back("track_points", std::to_string(tracker.points));
-    if (detect_objects) {
-        out.emplace_back("objects", "integrated");
-        for (auto& kv : objects.describe()) out.push_back(std::move(kv));
-    }
-    return out;
-}
-
 Analyzer::Analyzer(const AnalysisParams& params, cv::Size frame_size)
     : params_(params), frame_size_(frame_size) {
     if (frame_size.width < 1 || frame_size.height < 1) throw std::invalid_argument("frame size must be positive");

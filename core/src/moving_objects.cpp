@@ -15,12 +15,6 @@ namespace aerostab {
 
 namespace {
 
-std::string dtext(double v) {
-    char b[32];
-    std::snprintf(b, sizeof b, "%.6g", v);
-    return b;
-}
-
 cv::Point2d apply(const cv::Matx33d& H, cv::Point2d p) {
     const double w = H(2, 0) * p.x + H(2, 1) * p.y + H(2, 2);
     return {(H(0, 0) * p.x + H(0, 1) * p.y + H(0, 2)) / w, (H(1, 0) * p.x + H(1, 1) * p.y + H(1, 2)) / w};
@@ -72,42 +66,6 @@ cv::Rect centres_inside(const cv::Rect2d& b, const cv::Rect& window) {
 }
 
 }  // namespace
-
-std::vector<std::pair<std::string, std::string>> MovingObjectParams::describe() const {
-    return {{"obj_rule", rule},
-            {"obj_k", dtext(robust_k)},
-            {"obj_min_residual", dtext(min_residual)},
-            {"obj_chain", std::to_string(chain_frames)},
-            {"obj_cluster_radius", dtext(cluster.radius)},
-            {"obj_cluster_vtol", dtext(cluster.velocity_tolerance)},
-            {"obj_noise_size", dtext(noise_size_ref)},
-            {"obj_consistency", dtext(consistency_ratio)},
-            {"obj_max_speed", dtext(max_speed)},
-            {"obj_min_points", std::to_string(min_points)},
-            {"obj_merge_gap", dtext(merge_gap)},
-            {"obj_single_score", dtext(single_point_score)},
-            {"obj_single_frames", std::to_string(single_point_frames)},
-            {"obj_refine", refine ? "1" : "0"},
-            {"obj_refine_max", dtext(refine_max_size)},
-            {"obj_diff_lag", std::to_string(diff_max_lag)},
-            {"obj_diff_k", dtext(diff_k)},
-            {"obj_diff_min", dtext(diff_min_level)},
-            {"obj_search_frames", std::to_string(search_frames)},
-            {"obj_fragment_gap", dtext(fragment_gap_ratio)},
-            {"obj_fragment_max", dtext(fragment_gap_max)},
-            {"obj_scan", scan ? "1" : "0"},
-            {"obj_scan_lag", std::to_string(scan_lag)},
-            {"obj_scan_edge", dtext(scan_edge)},
-            {"obj_parallax", parallax ? "1" : "0"},
-            {"obj_scan_parallax", dtext(scan_parallax)},
-            {"obj_confirm_scan", std::to_string(tracker.confirm_hits_scan)},
-            {"obj_backfill", std::to_string(tracker.backfill)},
-            {"obj_exclude", exclude_moving ? "1" : "0"},
-            {"obj_confirm", std::to_string(tracker.confirm_hits)},
-            {"obj_max_misses", std::to_string(tracker.max_misses)},
-            {"obj_gate", dtext(tracker.gate_chi2)},
-            {"obj_min_travel", dtext(tracker.min_travel)}};
-}
 
 void validate(const MovingObjectParams& p) {
     if (p.rule != "robust" && p.rule != "mean")

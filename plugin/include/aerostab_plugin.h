@@ -237,6 +237,12 @@ typedef struct aerostab_api {
     /* Nonzero when begin_analysis/begin_render accept `pixfmt` (an aerostab_pixfmt
      * value). Without this member a plugin takes BGR24 and RGBA32 only. */
     int32_t (*supports_pixfmt)(int32_t pixfmt);
+    /* The group of parameter `index` (as for param_info): "common" for the few
+     * settings most people touch, else where it belongs ("analysis", "motion",
+     * "objects", "tracks", "render", "output"); NULL for a bad index. The
+     * string is static (valid while the plugin is loaded). Hosts list
+     * parameters by it; without this member, list them all. */
+    const char *(*param_group)(int index);
 } aerostab_api;
 
 /* Nonzero when the plugin's table has `member` and it is not NULL. */

@@ -26,7 +26,7 @@
 #include "aerostab/moving_objects.hpp"
 #include "aerostab/planar.hpp"
 #include "aerostab_plugin.h"
-#include "params.hpp"
+#include "param_registry.hpp"
 
 using namespace aerostab;
 
@@ -34,7 +34,7 @@ struct aerostab_instance {
     enum class State { Idle, Analyzing, Rendering };
     State state = State::Idle;
     std::string error;
-    std::map<std::string, std::string> values = plugin::default_values();
+    plugin::Settings settings;
     aerostab_stream_info info{};
     // Planar formats: each plane's geometry (from the pixel format, range and siting of the pass).
     std::vector<PlaneGeometry> planes;
@@ -249,9 +249,10 @@ ObjectRecord mapped(const ObjectRecord& o, const Similarity& s, int fw, int fh) 
     return r;
 }
 
+// "param detect integrated"; logs written before the parameter registry say "param objects integrated".
 bool log_has_objects(const AnalysisLog& log) {
     for (const auto& [k, v] : log.params)
-        if (k == "objects" && v == "integrated") return true;
+        if ((k == "detect" || k == "objects") && v == "integrated") return true;
     return false;
 }
 
@@ -353,26 +354,23 @@ void api_destroy(aerostab_instance* inst) {
 }
 
 int api_param_count() {
-    int n = 0;
-    plugin::param_table(&n);
-    return n;
+    return plugin::param_count();
 }
 
 aerostab_status api_param_info(int index, aerostab_param_info* out) {
-    int n = 0;
-    const aerostab_param_info* t = plugin::param_table(&n);
+    const aerostab_param_info* p = plugin::param_info(index);
     if (!out) return fail(nullptr, AEROSTAB_ERR_INVALID_ARGUMENT, "NULL output");
-    if (index < 0 || index >= n) return fail(nullptr, AEROSTAB_ERR_INVALID_ARGUMENT, "parameter index out of range");
-    *out = t[index];
+    if (!p) return fail(nullptr, AEROSTAB_ERR_INVALID_ARGUMENT, "parameter index out of range");
+    *out = *p;
     return AEROSTAB_OK;
 }
 
 aerostab_status api_set_param(aerostab_instance* inst, const char* name, const char* value) {
     return guarded(inst, [&] {
         if (!name || !value) return fail(inst, AEROSTAB_ERR_INVALID_ARGUMENT, "NULL parameter name or value");
-        if (!plugin::find_param(name))
+        if (!plugin::has_param(name))
             return fail(inst, AEROSTAB_ERR_UNKNOWN_PARAM, std::string("unknown parameter '") + name + "'");
-        const std::string err = plugin::set_value(inst->values, name, value);
+        const std::string err = plugin::set_param(inst->settings, name, value);
         return err.empty() ? AEROSTAB_OK : fail(inst, AEROSTAB_ERR_BAD_VALUE, err);
     });
 }
@@ -442,11 +440,11 @@ aerostab_status api_get_param(aerostab_instance* inst, const char* name, char* b
             std::memcpy(buf, text.c_str(), text.size() + 1);
             return AEROSTAB_OK;
         }
-        const auto it = inst->values.find(name);
-        if (it == inst->values.end())
+        std::string value;
+        if (!plugin::get_param(inst->settings, name, value))
             return fail(inst, AEROSTAB_ERR_UNKNOWN_PARAM, std::string("unknown parameter '") + name + "'");
-        if (it->second.size() + 1 > size) return fail(inst, AEROSTAB_ERR_BAD_VALUE, "buffer too small");
-        std::memcpy(buf, it->second.c_str(), it->second.size() + 1);
+        if (value.size() + 1 > size) return fail(inst, AEROSTAB_ERR_BAD_VALUE, "buffer too small");
+        std::memcpy(buf, value.c_str(), value.size() + 1);
         return AEROSTAB_OK;
     });
 }
@@ -457,9 +455,9 @@ aerostab_status api_begin_analysis(aerostab_instance* inst, const aerostab_strea
             return fail(inst, AEROSTAB_ERR_STATE, "begin_analysis during another pass");
         aerostab_stream_info si;
         if (aerostab_status s = check_info(inst, info, si)) return s;
-        if (inst->values.at("log").empty())
+        if (inst->settings.log.empty())
             return fail(inst, AEROSTAB_ERR_INVALID_ARGUMENT, "parameter 'log' (the log path) is not set");
-        const AnalysisParams ap = plugin::analysis_params(inst->values);
+        const AnalysisParams ap = inst->settings.analysis_params();
         try {
             inst->analyzer = std::make_unique<Analyzer>(ap, cv::Size(info->width, info->height));
         } catch (const std::invalid_argument& e) {
@@ -476,8 +474,7 @@ aerostab_status api_begin_analysis(aerostab_instance* inst, const aerostab_strea
         inst->log.fps_den = info->fps_den > 0 ? info->fps_den : 1;
         inst->log.analysis_width = inst->analyzer->analysis_size().width;
         inst->log.analysis_height = inst->analyzer->analysis_size().height;
-        inst->log.params = ap.describe();
-        if (inst->values.at("detect") == "after") inst->log.params.emplace_back("objects", "after");
+        inst->log.params = plugin::analysis_settings(inst->settings);
         inst->have_log = false;
         if (info->frame_count > 0) inst->log.frames.reserve(static_cast<size_t>(info->frame_count));
         inst->state = aerostab_instance::State::Analyzing;
@@ -551,7 +548,7 @@ aerostab_status api_end_analysis(aerostab_instance* inst) {
         inst->query_plan.reset();
         if (inst->log.frames.empty()) return fail(inst, AEROSTAB_ERR_STATE, "no frame was analysed; no log written");
         // Write beside the target and rename, so a failed write never leaves a log that looks complete.
-        const std::string path = inst->values.at("log");
+        const std::string path = inst->settings.log;
         const std::string tmp = path + ".tmp-" + std::to_string(::getpid());
         const std::string text = format_log(inst->log);
         std::string why;
@@ -574,7 +571,7 @@ aerostab_status api_begin_render(aerostab_instance* inst, const aerostab_stream_
             return fail(inst, AEROSTAB_ERR_STATE, "begin_render during another pass");
         aerostab_stream_info si;
         if (aerostab_status s = check_info(inst, info, si)) return s;
-        const std::string path = inst->values.at("log");
+        const std::string path = inst->settings.log;
         if (path.empty()) return fail(inst, AEROSTAB_ERR_INVALID_ARGUMENT, "parameter 'log' (the log path) is not set");
         std::ifstream in(path, std::ios::binary);
         if (!in) return fail(inst, AEROSTAB_ERR_IO, "cannot read log " + path + ": " + std::strerror(errno));
@@ -597,7 +594,7 @@ aerostab_status api_begin_render(aerostab_instance* inst, const aerostab_stream_
                             std::to_string(info->frame_count));
         RenderPlan plan;
         try {
-            plan = plan_render(log, plugin::render_params(inst->values));
+            plan = plan_render(log, inst->settings.render);
         } catch (const std::invalid_argument& e) {
             return fail(inst, AEROSTAB_ERR_BAD_VALUE, e.what());
         }
@@ -605,19 +602,19 @@ aerostab_status api_begin_render(aerostab_instance* inst, const aerostab_stream_
         inst->warp_ms = 0;
         inst->rendered = 0;
         inst->compensator = std::make_unique<Compensator>(std::move(plan),
-                                                          make_border_filler(inst->values.at("border")), info->width,
-                                                          info->height, plugin::interpolation(inst->values));
+                                                          make_border_filler(inst->settings.render.border), info->width,
+                                                          info->height, inst->settings.interpolation_flag());
         inst->after.reset();
         inst->after_done = false;
         inst->after_input.clear();
         inst->after_stabilized.clear();
         inst->query_plan.reset();
-        if (inst->values.at("detect") == "after") {
-            const AnalysisParams ap = plugin::analysis_params(inst->values);
+        if (inst->settings.detect == "after") {
+            const AnalysisParams ap = inst->settings.analysis_params();
             try {
                 inst->after = std::make_unique<StabilizedObjectDetector>(
-                    plugin::object_params(inst->values), cv::Size(info->width, info->height), ap.analysis_width,
-                    ap.detector, ap.detector_params, ap.ratio, inst->values.at("detect_registration"));
+                    inst->settings.analysis.objects, cv::Size(info->width, info->height), ap.analysis_width,
+                    ap.detector, ap.detector_params, ap.ratio, inst->settings.detect_registration);
             } catch (const std::invalid_argument& e) {
                 return fail(inst, AEROSTAB_ERR_BAD_VALUE, e.what());
             }
@@ -674,7 +671,7 @@ aerostab_status api_render_frame(aerostab_instance* inst, const aerostab_frame* 
             else
                 inst->after->push(dst, in->index);
         }
-        if (inst->values.at("draw_tracks") == "1") {
+        if (inst->settings.draw_tracks) {
             std::vector<std::pair<int, cv::Rect2d>> boxes;
             if (inst->after) {
                 boxes = inst->after->current();
@@ -725,7 +722,7 @@ aerostab_status api_get_objects(aerostab_instance* inst, int64_t frame, int32_t 
         const bool after = inst->after || inst->after_done;
         if (!after && !log_has_objects(inst->log))
             return fail(inst, AEROSTAB_ERR_STATE,
-                        inst->values.at("detect") == "after"
+                        inst->settings.detect == "after"
                             ? "detect=after: the objects are known once pass 2 has rendered the frames"
                             : "no moving-object detection ran (the log has none; set detect=integrated for pass 1)");
         std::vector<ObjectRecord> recs;
@@ -738,7 +735,7 @@ aerostab_status api_get_objects(aerostab_instance* inst, int64_t frame, int32_t 
                 const RenderPlan* plan = inst->compensator ? &inst->compensator->plan() : inst->query_plan.get();
                 if (!plan) {
                     try {
-                        inst->query_plan = std::make_unique<RenderPlan>(plan_render(inst->log, plugin::render_params(inst->values)));
+                        inst->query_plan = std::make_unique<RenderPlan>(plan_render(inst->log, inst->settings.render));
                     } catch (const std::invalid_argument& e) {
                         return fail(inst, AEROSTAB_ERR_BAD_VALUE, e.what());
                     }
@@ -774,6 +771,8 @@ int32_t api_supports_pixfmt(int32_t pixfmt) {
     return pixel_layout(pixfmt, p) ? 1 : 0;
 }
 
+const char* api_param_group(int index) { return plugin::param_group(index); }
+
 const char* api_last_error(const aerostab_instance* inst) {
     if (inst && live(inst)) return inst->error.c_str();
     return g_error.c_str();
@@ -783,7 +782,7 @@ const aerostab_api kApi = {
     AEROSTAB_ABI_VERSION, sizeof(aerostab_api), api_version_string, api_create,       api_destroy,
     api_param_count,      api_param_info,       api_set_param,      api_get_param,    api_begin_analysis,
     api_analyze_frame,    api_end_analysis,     api_begin_render,   api_render_frame, api_end_render,
-    api_last_error,       api_get_objects,      api_supports_pixfmt,
+    api_last_error,       api_get_objects,      api_supports_pixfmt, api_param_group,
 };
 
 }  // namespace

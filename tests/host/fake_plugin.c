@@ -344,6 +344,7 @@ static const aerostab_api g_api = {
     fake_last_error,
     NULL, /* get_objects: this plugin detects nothing (hosts must cope with a NULL optional member) */
     fake_supports_pixfmt,
+    NULL, /* param_group: hosts list every parameter in one table */
 };
 
 __attribute__((visibility("default"))) const aerostab_api *aerostab_get_api(uint32_t host_abi_version) {

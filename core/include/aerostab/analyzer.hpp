@@ -68,11 +68,9 @@ struct AnalysisParams {
     // Moving-object detection integrated with the motion estimate (paper
     // §4.2, moving_objects.hpp): moving keypoints and remembered object
     // regions are kept out of the camera motion, and the tracks go to the log.
-    bool detect_objects = false;
+    // On by default, as in the plugin (detect=integrated).
+    bool detect_objects = true;
     MovingObjectParams objects;
-
-    // Name/value pairs recorded in the log header.
-    std::vector<std::pair<std::string, std::string>> describe() const;
 };
 
 // CPU time spent in each stage so far, milliseconds (all threads).

@@ -140,8 +140,6 @@ struct MovingObjectParams {
     double parallax_sign_share = 0.9;  // one sign of the background's parallax this common makes the other motion
     int parallax_min_chain = 4;  // frames a keypoint is followed before it can be moving, with depth
     TrackerParams tracker;
-
-    std::vector<std::pair<std::string, std::string>> describe() const;
 };
 
 // Throws std::invalid_argument on a bad rule or out-of-range values.
