@@ -27,6 +27,27 @@ std::map<std::string, std::string> as_map(const std::vector<std::pair<std::strin
     return {kv.begin(), kv.end()};
 }
 
+const aerostab_stream_info kInfo{160, 120, AEROSTAB_PIX_BGR24, 25, 1, 6, 0, 0};
+
+// Pass 1 over six views of a random texture into `log`, with `params` set.
+void analyse_small_clip(const aerostab_api* api, const std::string& log,
+                        const std::vector<std::pair<const char*, const char*>>& params) {
+    aerostab_instance* inst = api->create();
+    ASSERT_EQ(api->set_param(inst, "log", log.c_str()), AEROSTAB_OK);
+    for (const auto& [k, v] : params) ASSERT_EQ(api->set_param(inst, k, v), AEROSTAB_OK) << k;
+    ASSERT_EQ(api->begin_analysis(inst, &kInfo), AEROSTAB_OK) << api->last_error(inst);
+    cv::Mat world(200, 240, CV_8UC3);
+    cv::randu(world, 0, 255);
+    cv::GaussianBlur(world, world, cv::Size(0, 0), 1.5);
+    for (int k = 0; k < kInfo.frame_count; ++k) {
+        cv::Mat f = world(cv::Rect(k * 2, k, 160, 120)).clone();
+        aerostab_frame d{f.cols, f.rows, static_cast<int32_t>(f.step), AEROSTAB_PIX_BGR24, f.data, k, k / 25.0, {}, {}};
+        ASSERT_EQ(api->analyze_frame(inst, &d), AEROSTAB_OK) << api->last_error(inst);
+    }
+    ASSERT_EQ(api->end_analysis(inst), AEROSTAB_OK) << api->last_error(inst);
+    api->destroy(inst);
+}
+
 }  // namespace
 
 // The registry's defaults are the structs' initial values, so the core
@@ -142,24 +163,7 @@ TEST(ParamRegistry, LogRecordsEverySetting) {
     ASSERT_NE(api, nullptr);
     ASSERT_TRUE(AEROSTAB_API_HAS(api, param_group));
     const std::string log = std::string(testing::TempDir()) + "registry.log";
-    aerostab_instance* inst = api->create();
-    ASSERT_EQ(api->set_param(inst, "log", log.c_str()), AEROSTAB_OK);
-    ASSERT_EQ(api->set_param(inst, "detect_min_samples", "20"), AEROSTAB_OK);
-    ASSERT_EQ(api->set_param(inst, "track_accel", "0.25"), AEROSTAB_OK);
-    const int n = 6;
-    const aerostab_stream_info info{160, 120, AEROSTAB_PIX_BGR24, 25, 1, n, 0, 0};
-    ASSERT_EQ(api->begin_analysis(inst, &info), AEROSTAB_OK) << api->last_error(inst);
-    cv::Mat world(200, 240, CV_8UC3);
-    cv::randu(world, 0, 255);
-    cv::GaussianBlur(world, world, cv::Size(0, 0), 1.5);
-    for (int k = 0; k < n; ++k) {
-        cv::Mat f = world(cv::Rect(k * 2, k, 160, 120)).clone();
-        aerostab_frame d{f.cols, f.rows, static_cast<int32_t>(f.step), AEROSTAB_PIX_BGR24, f.data, k, k / 25.0, {}, {}};
-        ASSERT_EQ(api->analyze_frame(inst, &d), AEROSTAB_OK) << api->last_error(inst);
-    }
-    ASSERT_EQ(api->end_analysis(inst), AEROSTAB_OK) << api->last_error(inst);
-    api->destroy(inst);
-
+    analyse_small_clip(api, log, {{"detect_min_samples", "20"}, {"track_accel", "0.25"}});
     std::ifstream in(log);
     std::stringstream text;
     text << in.rdbuf();
@@ -182,28 +186,14 @@ TEST(ParamRegistry, OldLogsKeepTheirTracks) {
     const aerostab_api* api = load();
     ASSERT_NE(api, nullptr);
     const std::string log = std::string(testing::TempDir()) + "registry_old.log";
-    const int n = 6;
-    const aerostab_stream_info info{160, 120, AEROSTAB_PIX_BGR24, 25, 1, n, 0, 0};
-    cv::Mat world(200, 240, CV_8UC3);
-    cv::randu(world, 0, 255);
-    cv::GaussianBlur(world, world, cv::Size(0, 0), 1.5);
-    aerostab_instance* inst = api->create();
-    ASSERT_EQ(api->set_param(inst, "log", log.c_str()), AEROSTAB_OK);
-    ASSERT_EQ(api->begin_analysis(inst, &info), AEROSTAB_OK) << api->last_error(inst);
-    for (int k = 0; k < n; ++k) {
-        cv::Mat f = world(cv::Rect(k * 2, k, 160, 120)).clone();
-        aerostab_frame d{f.cols, f.rows, static_cast<int32_t>(f.step), AEROSTAB_PIX_BGR24, f.data, k, k / 25.0, {}, {}};
-        ASSERT_EQ(api->analyze_frame(inst, &d), AEROSTAB_OK) << api->last_error(inst);
-    }
-    ASSERT_EQ(api->end_analysis(inst), AEROSTAB_OK) << api->last_error(inst);
-    api->destroy(inst);
+    analyse_small_clip(api, log, {});
     std::stringstream text;
     text << std::ifstream(log).rdbuf();
     auto render_objects = [&](const std::string& body) {
         std::ofstream(log, std::ios::trunc) << body;
         aerostab_instance* r = api->create();
         api->set_param(r, "log", log.c_str());
-        EXPECT_EQ(api->begin_render(r, &info), AEROSTAB_OK) << api->last_error(r);
+        EXPECT_EQ(api->begin_render(r, &kInfo), AEROSTAB_OK) << api->last_error(r);
         size_t count = 0;
         const aerostab_status s = api->get_objects(r, 0, AEROSTAB_COORDS_INPUT, nullptr, 0, &count);
         api->destroy(r);
