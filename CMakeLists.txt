@@ -38,6 +38,7 @@ find_package(PkgConfig REQUIRED)
 pkg_check_modules(LIBAV REQUIRED IMPORTED_TARGET libavformat libavcodec libswscale libavutil)
 
 add_subdirectory(common)
+add_subdirectory(media)
 add_subdirectory(core)
 add_subdirectory(plugin)
 add_subdirectory(host)

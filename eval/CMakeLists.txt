@@ -1,6 +1,6 @@
 # aeroeval: the project's judge. `aerostab_eval` is the math (cv::Mat in,
-# figures out, no file I/O); `aeroeval` is the CLI around it (video I/O
-# through aerostab_media from host/media).
+# figures out, no file I/O); `aeroeval` is the CLI around it (video I/O, luma
+# included, through aerostab_media from media/).
 
 # video: pyramidal LK for the frame-to-frame mode. The top level finds the
 # other modules; asking again here only adds `video`.
@@ -45,7 +45,6 @@ if(TARGET aerostab_media)
     cli/cmd_metrics.cpp
     cli/cmd_compare.cpp
     cli/cmd_videostab.cpp
-    cli/luma_reader.cpp
     cli/metrics_engine.cpp
     cli/video_io.cpp
     cli/view_path_measure.cpp
@@ -55,5 +54,5 @@ if(TARGET aerostab_media)
   find_package(Threads REQUIRED)
   target_link_libraries(aeroeval PRIVATE Threads::Threads)
 else()
-  message(WARNING "aeroeval: target aerostab_media not defined (host/media); building only the aerostab_eval library")
+  message(WARNING "aeroeval: target aerostab_media not defined (media/); building only the aerostab_eval library")
 endif()

@@ -8,7 +8,7 @@
 #include "commands.hpp"
 #include "video_io.hpp"
 
-#include "media.hpp"
+#include "aerostab_media/media.hpp"
 
 #include <cstdio>
 #include <cstring>

@@ -1,6 +1,5 @@
 #include "metrics_engine.hpp"
 
-#include "luma_reader.hpp"
 #include "parallel.hpp"
 #include "progress.hpp"
 #include "video_io.hpp"
@@ -87,7 +86,7 @@ VideoMetrics analyseVideo(const std::string& path, VideoRole role, const Metrics
                              std::to_string(count));
     }
     cv::setNumThreads(1);
-    LumaReader luma(path);
+    VideoSource luma(path, media::PixelFormat::GRAY8);
     const int batch = 16;
     std::vector<cv::Mat> ys;
     cv::Mat prev_y, prev_mask_psnr;
@@ -165,7 +164,7 @@ VideoMetrics analyseVideo(const std::string& path, VideoRole role, const Metrics
             progressUpdate(opt.label + ": frame " + std::to_string(k0) +
                            (ref ? " of " + std::to_string(ref->frames) : std::string()));
     }
-    vm.luma_native = luma.native();
+    vm.luma_native = luma.asStored();
     vm.frames = k0;
     if (vm.frames == 0) throw InputError("no frame could be decoded from '" + path + "'");
     if (ref && vm.frames != ref->frames)

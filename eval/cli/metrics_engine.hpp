@@ -2,7 +2,7 @@
 // shared by `metrics` and `compare` (which analyses each clip's original once
 // and reuses its features for every system's output).
 //
-// Pass 1 streams the video's luma (luma_reader.hpp): SIFT features per frame,
+// Pass 1 streams the video's luma (video_io.hpp, GRAY8): SIFT features per frame,
 // B_t (original frame t -> this frame t) when an original is given, M_t
 // (frame t-1 -> t), the real-picture masks and the PSNR curves. Pass 2 (when
 // asked) measures the view path for the residual shake with the one

@@ -19,10 +19,10 @@ void requireFile(const std::string& path, const char* what) {
 
 }  // namespace
 
-VideoSource::VideoSource(const std::string& path) : path_(path) {
+VideoSource::VideoSource(const std::string& path, media::PixelFormat format) : path_(path) {
     requireFile(path, "video");
     try {
-        reader_ = std::make_unique<media::VideoReader>(path, media::PixelFormat::BGR24);
+        reader_ = std::make_unique<media::VideoReader>(path, format);
     } catch (const media::Error& e) {
         throw InputError("cannot read video '" + path + "': " + e.what());
     }
@@ -41,7 +41,8 @@ bool VideoSource::next(cv::Mat& bgr) {
     } catch (const media::Error& e) {
         throw InputError("cannot decode video '" + path_ + "': " + e.what());
     }
-    cv::Mat view(frame_.height, frame_.width, CV_8UC3, frame_.data.data(), size_t(frame_.stride));
+    const int type = frame_.format == media::PixelFormat::GRAY8 ? CV_8UC1 : CV_8UC3;
+    cv::Mat view(frame_.height, frame_.width, type, frame_.data.data(), size_t(frame_.stride));
     bgr = view.clone();
     ++decoded_;
     return true;

@@ -2,7 +2,7 @@
 // still through OpenCV's imgcodecs. The aerostab_eval library does none.
 #pragma once
 
-#include "media.hpp"
+#include "aerostab_media/media.hpp"
 
 #include <opencv2/core.hpp>
 
@@ -19,11 +19,14 @@ struct InputError : std::runtime_error {
 
 class VideoSource {
 public:
-    explicit VideoSource(const std::string& path);  // throws InputError
+    // BGR24, or GRAY8: the luma plane as stored (see media.hpp). Throws InputError.
+    explicit VideoSource(const std::string& path, media::PixelFormat format = media::PixelFormat::BGR24);
     const media::VideoInfo& info() const { return reader_->info(); }
     double fps() const;  // frame rate, 30 if the file does not say
-    // Next frame as BGR 8-bit (a fresh Mat); false at the end.
+    // Next frame as BGR 8-bit, or its luma (CV_8UC1) for GRAY8 (a fresh Mat); false at the end.
     bool next(cv::Mat& bgr);
+    // GRAY8: every frame so far was the decoded Y plane as stored (not converted by swscale).
+    bool asStored() const { return reader_->as_stored(); }
     int64_t decoded() const { return decoded_; }
     const std::vector<std::string>& warnings() const { return reader_->warnings(); }
 

@@ -31,7 +31,7 @@
 // 128+signal when interrupted. Every message starts with "aerohost: ".
 
 #include "aerostab_plugin.h"
-#include "media.hpp"
+#include "aerostab_media/media.hpp"
 
 #include <dlfcn.h>
 #include <fcntl.h>

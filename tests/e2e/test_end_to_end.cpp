@@ -12,7 +12,7 @@
 #include <string>
 #include <vector>
 
-#include "media.hpp"
+#include "aerostab_media/media.hpp"
 
 namespace fs = std::filesystem;
 

@@ -1,7 +1,7 @@
 # tests/host/: tests of aerohost and the media library. They run the real
 # aerohost binary against a fake plugin (fake_plugin.c) on clips made at test
 # time with the ffmpeg CLI. Expects GTest (found by the including CMakeLists)
-# and the targets aerohost / aerostab_media from host/.
+# and the targets aerohost (host/) and aerostab_media (media/).
 include(GoogleTest)
 
 find_program(AEROSTAB_FFMPEG ffmpeg REQUIRED)

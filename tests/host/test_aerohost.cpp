@@ -8,7 +8,7 @@
 
 #include <gtest/gtest.h>
 
-#include "media.hpp"
+#include "aerostab_media/media.hpp"
 
 #include <fcntl.h>
 #include <signal.h>
@@ -21,6 +21,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <random>
@@ -865,6 +866,46 @@ TEST_F(Host, MediaReaderMessages) {
     ASSERT_TRUE(r.read(f));
     EXPECT_EQ(f.stride, 320 * 4);
     EXPECT_EQ(f.data[3], 255);  // opaque alpha
+}
+
+// GRAY8 (aeroeval's PSNR input): an 8-bit YUV source gives its decoded Y plane
+// unchanged, the same samples as the planar YUV420P reading; a 10-bit one is
+// converted by swscale, and says so.
+TEST_F(Host, MediaLumaIsTheYPlaneAsStored) {
+    media::VideoReader luma(basic_clip(), media::PixelFormat::GRAY8);
+    media::VideoReader planar(basic_clip(), media::PixelFormat::BGR24, {media::PixelFormat::YUV420P});
+    ASSERT_EQ(planar.format(), media::PixelFormat::YUV420P);
+    EXPECT_EQ(luma.format(), media::PixelFormat::GRAY8);
+    media::Frame y, p;
+    int frames = 0;
+    while (luma.read(y)) {
+        ASSERT_TRUE(planar.read(p));
+        ASSERT_EQ(y.format, media::PixelFormat::GRAY8);
+        ASSERT_EQ(y.width, 320);
+        ASSERT_EQ(y.height, 240);
+        ASSERT_EQ(y.stride, 320);
+        ASSERT_EQ(y.data.size(), size_t(320 * 240));
+        for (int r = 0; r < 240; ++r)
+            ASSERT_EQ(std::memcmp(y.data.data() + r * 320, p.planes[0] + r * p.plane_stride[0], 320), 0)
+                << "frame " << frames << " row " << r;
+        ++frames;
+    }
+    EXPECT_FALSE(planar.read(p));
+    EXPECT_EQ(frames, 75);
+    EXPECT_TRUE(luma.as_stored());
+
+    media::VideoReader deep(hi10_clip(), media::PixelFormat::GRAY8);
+    ASSERT_TRUE(deep.read(y));
+    EXPECT_EQ(y.width, deep.info().width);
+    EXPECT_EQ(y.height, deep.info().height);
+    EXPECT_FALSE(deep.as_stored());
+
+    media::WriterOptions o;  // a reading format only
+    o.width = 64;
+    o.height = 48;
+    o.format = media::PixelFormat::GRAY8;
+    EXPECT_THROW({ media::VideoWriter w(path("gray.mp4"), o); }, media::Error);
+    EXPECT_FALSE(fs::exists(path("gray.mp4")));
 }
 
 }  // namespace

@@ -4,7 +4,7 @@
 // vehicles driving over it.
 #include <gtest/gtest.h>
 
-#include "media.hpp"
+#include "aerostab_media/media.hpp"
 
 #include <sys/wait.h>
 #include <unistd.h>

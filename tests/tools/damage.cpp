@@ -25,7 +25,7 @@
 // Each mode prints one line on stdout saying what it did. Exit status: 0 done,
 // 1 runtime error, 2 usage error. Every message names the file and the call.
 
-#include "media.hpp"
+#include "aerostab_media/media.hpp"
 
 extern "C" {
 #include <libavcodec/avcodec.h>

@@ -1,9 +1,10 @@
-// media.hpp — the FFmpeg (libav*) side of aerostab: decode a video file to
-// packed BGR24/RGBA frames, or hand out the decoder's own planar YUV frames
-// without a copy, and encode packed or planar frames to H.264 with the
-// input's audio copied untouched. Used by aerohost and by aeroeval; it knows nothing
-// of the stabilizer. Every failure throws media::Error with a message that
-// names the file and the libav call.
+// media.hpp — the FFmpeg (libav*) side of aerostab (library aerostab_media):
+// decode a video file to packed BGR24/RGBA frames, hand out the decoder's
+// own planar YUV frames without a copy, or its luma plane (GRAY8) as
+// stored, and encode packed or planar frames to H.264 with the input's
+// audio copied untouched. Used by aerohost, aeroeval and the tests; it knows
+// nothing of the stabilizer. Every failure throws media::Error with a
+// message that names the file and the libav call.
 #pragma once
 
 #include <cstdint>
@@ -25,6 +26,12 @@ struct Error : std::runtime_error {
 enum class PixelFormat {
     BGR24,
     RGBA32,
+    // Reading only: the luma (Y) plane. 8-bit YUV and gray sources give their
+    // decoded Y plane unchanged (limited-range 16..235 for the usual H.264,
+    // the samples ffmpeg's psnr filter sees); others (RGB, more than 8 bits)
+    // are converted by swscale (bicubic, its default matrix). Each frame
+    // comes at its decoded size (no scaling when the stream changes size).
+    GRAY8,
     // Planar Y, Cb, Cr; chroma planes of ceil(w/sx) x ceil(h/sy) samples. The
     // 10-bit ones hold 0..1023 in native (little-endian) uint16_t, as FFmpeg's *p10le.
     YUV420P,
@@ -146,6 +153,10 @@ public:
     bool read(Frame& out);
     // Seconds spent in sws_scale (pixel format conversion) so far.
     double convert_seconds() const;
+    // True while every frame so far came as the decoder stored it (planar:
+    // its own planes; GRAY8: its Y plane copied unchanged); false once one
+    // was converted by swscale (always, for BGR24/RGBA32).
+    bool as_stored() const;
     // Non-fatal problems met while decoding (corrupt packets skipped, ...).
     const std::vector<std::string>& warnings() const;
 
@@ -157,7 +168,8 @@ private:
 struct WriterOptions {
     int width = 0;
     int height = 0;
-    // Of the frames passed to write() (packed) or write_planes() (planar).
+    // Of the frames passed to write() (packed) or write_planes() (planar);
+    // not GRAY8.
     // Planar frames are encoded in their own format when libx264 and the
     // frame size allow (4:2:0 needs even sizes, 4:2:2 an even width: else
     // 4:4:4; 10-bit needs a libx264 with 10-bit support: else 8-bit, with a
