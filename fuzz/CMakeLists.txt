@@ -20,9 +20,11 @@ aerostab_fuzzer(params ${_plugin_src}/params.cpp ${_plugin_src}/plugin.cpp)
 target_include_directories(fuzz_params PRIVATE ${_plugin_src} ${PROJECT_SOURCE_DIR}/plugin/include)
 target_link_libraries(fuzz_params PRIVATE aerostab_core)
 
+# aerohost's argument parsing (host/, library aerohost_arguments), then the
+# plugin's value parser for each -p.
 aerostab_fuzzer(aerohost_args ${_plugin_src}/params.cpp)
 target_include_directories(fuzz_aerohost_args PRIVATE ${_plugin_src} ${PROJECT_SOURCE_DIR}/plugin/include)
-target_link_libraries(fuzz_aerohost_args PRIVATE aerostab_core aerostab_media ${CMAKE_DL_LIBS})
+target_link_libraries(fuzz_aerohost_args PRIVATE aerohost_arguments aerostab_core)
 
 if(TARGET aerostab_frei0r)
   aerostab_fuzzer(frei0r_log ${_plugin_src}/frei0r_adapter.cpp ${_plugin_src}/params.cpp ${_plugin_src}/plugin.cpp)

@@ -1,8 +1,7 @@
-// fuzz_aerohost_args — aerohost's command line (host/src/aerohost.cpp
+// fuzz_aerohost_args — aerohost's command line (host/src/arguments.cpp
 // parse_args: "-p name=value", "--name=value", --crf, --pass, ...), then each
 // parsed name=value through the plugin's set_value, as aerohost hands them on.
-// parse_args lives in aerohost.cpp's anonymous namespace, so this target
-// compiles that file in (its main renamed) instead of linking the program.
+// Links aerohost's argument-parsing part (library aerohost_arguments) alone.
 // Input: the arguments, separated by NUL bytes.
 // Contract: parse_args returns options or throws Failure with code 2 (a usage
 // error with a message); nothing else escapes. Accepted options are in range.
@@ -12,12 +11,14 @@
 #include <string>
 #include <vector>
 
+#include "arguments.hpp"
+#include "failure.hpp"
 #include "fuzz_util.hpp"
 #include "params.hpp"
 
-#define main aerohost_main
-#include "../host/src/aerohost.cpp"
-#undef main
+using aerohost::Failure;
+using aerohost::Options;
+using aerohost::parse_args;
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
     std::vector<std::string> args{"aerohost"};

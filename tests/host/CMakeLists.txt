@@ -49,6 +49,14 @@ gtest_discover_tests(test_aerohost
   DISCOVERY_TIMEOUT 30
   PROPERTIES TIMEOUT 120 LABELS host)
 
+# aerohost's argument parsing alone (the library the fuzz target links too).
+add_executable(test_aerohost_arguments test_aerohost_arguments.cpp)
+target_link_libraries(test_aerohost_arguments PRIVATE aerohost_arguments GTest::gtest_main)
+gtest_discover_tests(test_aerohost_arguments
+  TEST_PREFIX "host."
+  DISCOVERY_TIMEOUT 30
+  PROPERTIES LABELS host)
+
 # Damaged and unusual inputs (truncated, corrupt, dropped and frozen frames,
 # 16x16 to 4K, 4:2:2/4:4:4) and a full disk (RLIMIT_FSIZE); the inputs are
 # made with aerostab_damage (tests/tools). Uses the real plugin when built.

@@ -1,0 +1,90 @@
+#include "param_list.hpp"
+
+#include "failure.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <cstring>
+#include <string>
+#include <vector>
+
+namespace aerohost {
+namespace {
+
+struct Row {
+    std::string name, type, def, range, help;
+};
+
+std::string format_number(double v, bool integer) {
+    char buf[64];
+    if (std::isinf(v)) return v < 0 ? "-inf" : "inf";
+    if (integer) std::snprintf(buf, sizeof buf, "%.0f", v);
+    else std::snprintf(buf, sizeof buf, "%g", v);
+    return buf;
+}
+
+Row describe(const aerostab_param_info& pi) {
+    Row r;
+    r.name = pi.name ? pi.name : "?";
+    r.def = pi.default_value ? pi.default_value : "";
+    if (r.def.empty()) r.def = "\"\"";
+    r.help = pi.help ? pi.help : "";
+    switch (pi.type) {
+    case AEROSTAB_PARAM_INT:
+        r.type = "int";
+        r.range = format_number(pi.min_value, true) + ".." + format_number(pi.max_value, true);
+        break;
+    case AEROSTAB_PARAM_DOUBLE:
+        r.type = "double";
+        r.range = format_number(pi.min_value, false) + ".." + format_number(pi.max_value, false);
+        break;
+    case AEROSTAB_PARAM_BOOL:
+        r.type = "bool";
+        r.range = "0|1";
+        break;
+    case AEROSTAB_PARAM_ENUM:
+        r.type = "enum";
+        r.range = pi.choices ? pi.choices : "";
+        break;
+    case AEROSTAB_PARAM_STRING:
+        r.type = "string";
+        r.range = "-";
+        break;
+    default:
+        r.type = "?";
+        r.range = "-";
+    }
+    return r;
+}
+
+}  // namespace
+
+void list_params(const Plugin& plugin) {
+    const aerostab_api& api = plugin.api();
+    std::vector<Row> rows;
+    rows.push_back({"NAME", "TYPE", "DEFAULT", "RANGE/CHOICES", "HELP"});
+    const int n = api.param_count();
+    for (int i = 0; i < n; ++i) {
+        aerostab_param_info pi;
+        std::memset(&pi, 0, sizeof pi);
+        aerostab_status st = api.param_info(i, &pi);
+        if (st != AEROSTAB_OK)
+            runtime_error("plugin failed in param_info(" + std::to_string(i) + "): " + api.last_error(nullptr));
+        rows.push_back(describe(pi));
+    }
+    size_t w[4] = {0, 0, 0, 0};
+    for (const Row& r : rows) {
+        w[0] = std::max(w[0], r.name.size());
+        w[1] = std::max(w[1], r.type.size());
+        w[2] = std::max(w[2], r.def.size());
+        w[3] = std::max(w[3], r.range.size());
+    }
+    std::printf("Parameters of %s (%s):\n", plugin.path().c_str(), api.version_string ? api.version_string() : "");
+    for (const Row& r : rows)
+        std::printf("  %-*s  %-*s  %-*s  %-*s  %s\n", int(w[0]), r.name.c_str(), int(w[1]), r.type.c_str(), int(w[2]),
+                    r.def.c_str(), int(w[3]), r.range.c_str(), r.help.c_str());
+    std::printf("Set with -p NAME=VALUE. aerohost sets \"log\" itself (see --log).\n");
+}
+
+}  // namespace aerohost
