@@ -1,6 +1,7 @@
 # aeroeval: the project's judge. `aerostab_eval` is the math (cv::Mat in,
 # figures out, no file I/O); `aeroeval` is the CLI around it (video I/O, luma
-# included, through aerostab_media from media/).
+# included, through aerostab_media from media/; temporary files through
+# aerostab_common).
 
 # video: pyramidal LK for the frame-to-frame mode. The top level finds the
 # other modules; asking again here only adds `video`.
@@ -50,7 +51,7 @@ if(TARGET aerostab_media)
     cli/view_path_measure.cpp
   )
   target_include_directories(aeroeval PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/cli)
-  target_link_libraries(aeroeval PRIVATE aerostab_eval aerostab_media opencv_imgcodecs opencv_videostab)
+  target_link_libraries(aeroeval PRIVATE aerostab_eval aerostab_media aerostab_common opencv_imgcodecs opencv_videostab)
   find_package(Threads REQUIRED)
   target_link_libraries(aeroeval PRIVATE Threads::Threads)
 else()

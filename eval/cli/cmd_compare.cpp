@@ -281,7 +281,8 @@ int runCompare(const std::vector<std::string>& argv) {
                 while (dirent* e = ::readdir(d)) {
                     const std::string n = e->d_name;
                     const std::string ext = n.size() > 4 ? n.substr(n.size() - 4) : "";
-                    if ((ext == ".mp4" || ext == ".mkv" || ext == ".mov" || ext == ".avi") &&
+                    // Hidden names are temporaries (aerostab_common::PendingFile), ".part." synth3d's.
+                    if ((ext == ".mp4" || ext == ".mkv" || ext == ".mov" || ext == ".avi") && n[0] != '.' &&
                         n.find(".part.") == std::string::npos && isFile(p + "/" + n))
                         files.push_back(p + "/" + n);
                 }

@@ -3,6 +3,8 @@
 #include "commands.hpp"
 #include "video_io.hpp"
 
+#include "aerostab_common/atomic_file.hpp"
+
 #include "aeroeval/lowpass.hpp"
 #include "aeroeval/mot.hpp"
 #include "aeroeval/movers.hpp"
@@ -160,14 +162,6 @@ void applyScene(const std::string& name, SynthConfig& c, MoverConfig& m) {
     }
 }
 
-// "dir/name.mp4" -> "dir/name.part.mp4" (the muxer is chosen from the extension).
-std::string partialName(const std::string& path) {
-    const size_t slash = path.find_last_of('/');
-    const size_t dot = path.find_last_of('.');
-    if (dot == std::string::npos || (slash != std::string::npos && dot < slash)) return path + ".part";
-    return path.substr(0, dot) + ".part" + path.substr(dot);
-}
-
 }  // namespace
 
 int runSynth(const std::vector<std::string>& argv) {
@@ -285,22 +279,17 @@ int runSynth(const std::vector<std::string>& argv) {
     wo.time_base = media::Rational{wo.frame_rate.den, wo.frame_rate.num};
     wo.crf = crf;
     wo.preset = a.str("--preset", "medium");
-    const std::string part = partialName(*out);
-    try {
-        media::VideoWriter writer(part, wo);
+    aerostab_common::PendingFile part(*out);  // beside OUT, removed unless complete
+    {
+        media::VideoWriter writer(part.temp(), wo);
         for (int k = 0; k < cfg.frames; ++k) {
             const cv::Mat frame = renderFrame(renderer, cfg, path, k, true, intended_only);
             writer.write(frame.data, int(frame.step), k);
         }
         writer.finish();
-    } catch (...) {
-        std::remove(part.c_str());
-        throw;
     }
-    if (std::rename(part.c_str(), out->c_str()) != 0) {
-        std::remove(part.c_str());
-        throw InputError("cannot rename '" + part + "' to '" + *out + "'");
-    }
+    std::string why;
+    if (!part.commit(why)) throw InputError("cannot rename '" + part.temp() + "' to '" + *out + "'");
     const double secs = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     if (quiet) return 0;
 

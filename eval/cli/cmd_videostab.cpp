@@ -5,6 +5,8 @@
 #include "commands.hpp"
 #include "video_io.hpp"
 
+#include "aerostab_common/atomic_file.hpp"
+
 #include <opencv2/features2d.hpp>
 #include <opencv2/videostab.hpp>
 
@@ -116,16 +118,10 @@ int runVideostab(const std::vector<std::string>& argv) {
     wo.time_base = media::Rational{wo.frame_rate.den, wo.frame_rate.num};
     wo.crf = crf;
     wo.preset = a.str("--preset", "medium");
-    // "dir/name.mp4" -> "dir/name.part.mp4" (the muxer follows the extension).
-    std::string part = out + ".part";
-    {
-        const size_t slash = out.find_last_of('/'), dot = out.find_last_of('.');
-        if (dot != std::string::npos && (slash == std::string::npos || dot > slash))
-            part = out.substr(0, dot) + ".part" + out.substr(dot);
-    }
+    aerostab_common::PendingFile part(out);  // beside OUT, removed unless complete
     int frames = 0;
     try {
-        media::VideoWriter writer(part, wo);
+        media::VideoWriter writer(part.temp(), wo);
         cv::Mat f;
         while (!(f = stab->nextFrame()).empty()) {
             if (f.type() != CV_8UC3 || f.cols != info.width || f.rows != info.height)
@@ -135,20 +131,11 @@ int runVideostab(const std::vector<std::string>& argv) {
         }
         writer.finish();
     } catch (const cv::Exception& e) {
-        std::remove(part.c_str());
         throw InputError(std::string("OpenCV videostab failed: ") + e.what());
-    } catch (...) {
-        std::remove(part.c_str());
-        throw;
     }
-    if (frames == 0) {
-        std::remove(part.c_str());
-        throw InputError("no frame could be decoded from '" + in + "'");
-    }
-    if (std::rename(part.c_str(), out.c_str()) != 0) {
-        std::remove(part.c_str());
-        throw InputError("cannot rename '" + part + "' to '" + out + "'");
-    }
+    if (frames == 0) throw InputError("no frame could be decoded from '" + in + "'");
+    std::string why;
+    if (!part.commit(why)) throw InputError("cannot rename '" + part.temp() + "' to '" + out + "'");
     const double secs = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     if (!a.flag("--quiet"))
         std::printf("aeroeval videostab: wrote %s (%d frames, %dx%d) in %.1f s (%.1f frames/s incl. decode and "
