@@ -13,7 +13,7 @@ const char* const kUsage =
     "Usage: aerohost -f PLUGIN.so IN [-o OUT] [-p name=value]... [--log FILE]\n"
     "                [--pass 1|2|both] [--crf N] [--preset NAME] [--tracks FILE]\n"
     "                [--tracks-coords input|stabilized] [--draw-tracks] [--stats] [--packed]\n"
-    "                [-q] [--list-params] [-h]\n"
+    "                [-q] [--list-params [all]] [-h]\n"
     "\n"
     "Stabilizes the video IN with an aerostab plugin in two passes (1: analysis, which\n"
     "writes the plugin's log; 2: render) and writes H.264 video with IN's audio copied.\n"
@@ -53,7 +53,8 @@ const char* const kUsage =
     "  --packed         convert every frame to BGR24 and back, even a planar YUV\n"
     "                   source (the path of older plugins; for comparison)\n"
     "  -q               quiet: no progress line and no warnings\n"
-    "  --list-params    print the plugin's parameters and exit (needs only -f)\n"
+    "  --list-params    print the settings most people touch and exit (needs only -f);\n"
+    "                   --list-params all: every parameter, by group\n"
     "  -h, --help       print this help and exit\n"
     "\n"
     "The video is written to a temporary file next to OUT and renamed when complete:\n"
@@ -124,6 +125,16 @@ public:
         if (i_ + 1 >= argc_) usage_error(name_ + " needs " + what);
         return argv_[++i_];
     }
+    // An optional word after the option (--list-params all, or --list-params=all):
+    // true when it is there, false when the next argument is something else.
+    bool optional_word(const char* word) {
+        if (has_inline_) {
+            if (inline_value_ != word) usage_error(name_ + " takes nothing or '" + word + "', got '" + inline_value_ + "'");
+            return true;
+        }
+        if (i_ + 1 < argc_ && std::string(argv_[i_ + 1]) == word) return ++i_, true;
+        return false;
+    }
     // A switch given a value (--stats=0) is a mistake, not "on".
     bool flag() const {
         if (has_inline_) usage_error(name_ + " takes no value, got '" + name_ + "=" + inline_value_ + "'");
@@ -141,7 +152,7 @@ private:
 void parse_option(OptionReader& r, Options& o) {
     if (r.is("-h", "--help")) o.help = r.flag();
     else if (r.is("-q", "--quiet")) o.quiet = r.flag();
-    else if (r.is("--list-params")) o.list_params = r.flag();
+    else if (r.is("--list-params")) o.list_params = true, o.list_all = r.optional_word("all");
     else if (r.is("-f", "--plugin")) o.plugin = r.value("a plugin file");
     else if (r.is("-o", "--output")) o.output = r.value("an output file");
     else if (r.is("--log")) o.log = r.value("a log file");

@@ -26,6 +26,7 @@ struct Options {
     bool stats = false;             // --stats
     bool packed = false;            // --packed
     bool list_params = false;
+    bool list_all = false;  // --list-params all: every parameter, by group
     bool help = false;
 };
 

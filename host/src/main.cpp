@@ -3,7 +3,7 @@
 //   aerohost -f PLUGIN.so IN [-o OUT] [-p name=value]... [--log FILE]
 //            [--pass 1|2|both] [--crf N] [--preset NAME] [--tracks FILE]
 //            [--tracks-coords input|stabilized] [--draw-tracks] [--stats] [--packed]
-//            [-q] [--list-params] [-h]
+//            [-q] [--list-params [all]] [-h]
 //
 // It plays the part VirtualDub plays for Deshaker: it dlopen()s the plugin
 // (knowing only the C ABI in aerostab_plugin.h, never linking the core),
@@ -125,7 +125,7 @@ int run(int argc, char** argv) {
 
     Plugin plugin(o.plugin);
     if (o.list_params) {
-        list_params(plugin);
+        list_params(plugin, o.list_all);
         return 0;
     }
     const Names n = names_of(o);

@@ -816,7 +816,14 @@ TEST_F(Host, RealPluginRunsBothPasses) {
 #else
     Result l = run({AEROHOST_BIN, "-f", REAL_PLUGIN, "--list-params"});
     ASSERT_EQ(l.code, 0) << describe(l);
-    EXPECT_NE(l.out.find("log"), std::string::npos) << l.out;
+    // The common few by default, every group with "all".
+    for (const char* s : {"log", "smoothing", "zoom", "border", "detect ", "--list-params all"})
+        EXPECT_NE(l.out.find(s), std::string::npos) << s << " missing in\n" << l.out;
+    EXPECT_EQ(l.out.find("detect_k"), std::string::npos) << l.out;
+    Result all = run({AEROHOST_BIN, "-f", REAL_PLUGIN, "--list-params", "all"});
+    ASSERT_EQ(all.code, 0) << describe(all);
+    for (const char* s : {"[common]", "[analysis]", "[motion]", "[objects]", "[tracks]", "[render]", "detect_k", "track_accel"})
+        EXPECT_NE(all.out.find(s), std::string::npos) << s << " missing in\n" << all.out;
     const std::string in = basic_clip(), out = path("real.mp4");
     Result r = host({in, "-o", out, "--preset", "veryfast"}, REAL_PLUGIN);
     ASSERT_EQ(r.code, 0) << describe(r);

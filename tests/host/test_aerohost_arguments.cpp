@@ -69,6 +69,17 @@ TEST(AerohostArguments, PassSpellingsAndInputsAfterDoubleDash) {
     EXPECT_TRUE(parse({"--list-params", "-h"}).help);
 }
 
+TEST(AerohostArguments, ListParamsTakesAnOptionalAll) {
+    EXPECT_TRUE(parse({"--list-params"}).list_params);
+    EXPECT_FALSE(parse({"--list-params"}).list_all);
+    EXPECT_TRUE(parse({"--list-params", "all"}).list_all);
+    EXPECT_TRUE(parse({"--list-params=all"}).list_all);
+    const Options o = parse({"--list-params", "in.mp4"});  // not "all": the input
+    EXPECT_FALSE(o.list_all);
+    EXPECT_EQ(o.input, "in.mp4");
+    EXPECT_EQ(usage_error({"--list-params=some"}), "--list-params takes nothing or 'all', got 'some'");
+}
+
 TEST(AerohostArguments, UsageErrors) {
     EXPECT_EQ(usage_error({"a.mp4", "b.mp4"}), "more than one input given ('a.mp4' and 'b.mp4')");
     EXPECT_EQ(usage_error({"--frobnicate=1"}), "unknown option '--frobnicate'");
