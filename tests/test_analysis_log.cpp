@@ -1,5 +1,7 @@
 #include <gtest/gtest.h>
 
+#include <algorithm>
+
 #include "aerostab/analysis_log.hpp"
 
 using namespace aerostab;
@@ -87,4 +89,71 @@ TEST(AnalysisLog, DamageIsReportedWithItsLine) {
     EXPECT_EQ(error_line(""), 0);                                                             // empty
     // Truncated: the header promises more frames than there are.
     EXPECT_GE(error_line(good.substr(0, good.rfind("frame 4"))), 1);
+}
+
+namespace {
+// The sample with the stale-check fields: times, fingerprints, comments.
+AnalysisLog checked_log() {
+    AnalysisLog log = sample_log();
+    log.times = LogTimes::Counted;
+    log.fingerprints = FingerprintGrid{4, 2, "rgb"};
+    log.comments = {"host: how the frames came", "a second note"};
+    for (auto& f : log.frames)
+        for (int i = 0; i < 8; ++i) f.fingerprint.push_back(static_cast<uint8_t>(f.index * 40 + i * 16 + 1));
+    return log;
+}
+}  // namespace
+
+TEST(AnalysisLog, StaleCheckFieldsRoundTrip) {
+    const AnalysisLog a = checked_log();
+    const std::string text = format_log(a);
+    EXPECT_NE(text.find("\nframes 5\ntimes counted\n"), std::string::npos) << text;
+    EXPECT_NE(text.find("\n# host: how the frames came\n# a second note\nfingerprints 4x2 rgb\n"), std::string::npos)
+        << text;
+    EXPECT_NE(text.find("\nfingerprint 1 2939495969798999\n"), std::string::npos) << text;
+    const AnalysisLog b = parse_log(text);
+    EXPECT_EQ(b.times, LogTimes::Counted);
+    EXPECT_TRUE(b.fingerprints == a.fingerprints);
+    EXPECT_TRUE(b.comments.empty()) << "comments are never read back";
+    ASSERT_EQ(b.frames.size(), a.frames.size());
+    for (size_t i = 0; i < a.frames.size(); ++i) EXPECT_TRUE(a.frames[i] == b.frames[i]) << i;
+    EXPECT_EQ(format_log(parse_log(format_log(b))), format_log(b));
+}
+
+TEST(AnalysisLog, LogsWithoutTheStaleCheckFieldsLoadAsBefore) {
+    const std::string text = format_log(sample_log());
+    EXPECT_EQ(text.find("times"), std::string::npos);
+    EXPECT_EQ(text.find("fingerprint"), std::string::npos);
+    const AnalysisLog b = parse_log(text);
+    EXPECT_EQ(b.times, LogTimes::Unknown);
+    EXPECT_EQ(b.fingerprints.cols, 0);
+    for (const auto& f : b.frames) EXPECT_TRUE(f.fingerprint.empty());
+}
+
+TEST(AnalysisLog, DamagedStaleCheckFieldsAreReportedWithTheirLine) {
+    const std::string good = format_log(checked_log());
+    const auto replaced = [&](const std::string& from, const std::string& to) {
+        std::string t = good;
+        const size_t p = t.find(from);
+        EXPECT_NE(p, std::string::npos) << from;
+        return p == std::string::npos ? t : t.replace(p, from.size(), to);
+    };
+    const auto line_of = [&](const std::string& what) {
+        const size_t p = good.find(what);
+        return 1 + static_cast<int>(std::count(good.begin(), good.begin() + static_cast<long>(p), '\n'));
+    };
+    const int times_line = line_of("times counted"), grid_line = line_of("fingerprints 4x2");
+    const int fp1 = line_of("fingerprint 1 ");
+    EXPECT_EQ(error_line(replaced("times counted", "times sometimes")), times_line);
+    EXPECT_EQ(error_line(replaced("times counted", "times")), times_line);
+    EXPECT_EQ(error_line(replaced("fingerprints 4x2 rgb", "fingerprints 4x2")), grid_line);
+    EXPECT_EQ(error_line(replaced("fingerprints 4x2 rgb", "fingerprints 0x2 rgb")), grid_line);
+    EXPECT_EQ(error_line(replaced("fingerprints 4x2 rgb", "fingerprints 4x2 R&B")), grid_line);
+    EXPECT_EQ(error_line(replaced("fingerprint 1 2939495969798999", "fingerprint 1 29394959697989")), fp1);
+    EXPECT_EQ(error_line(replaced("fingerprint 1 2939495969798999", "fingerprint 1 29394959697989zz")), fp1);
+    EXPECT_EQ(error_line(replaced("fingerprint 1 2939495969798999", "fingerprint 0 2939495969798999")), fp1);
+    EXPECT_EQ(error_line(replaced("fingerprint 1 2939495969798999", "fingerprint 9 2939495969798999")), fp1);
+    EXPECT_GT(error_line(replaced("fingerprint 1 2939495969798999\n", "")), fp1 - 1) << "a frame without one";
+    EXPECT_EQ(error_line(replaced("fingerprints 4x2 rgb\n", "")), grid_line + 1) << "fingerprint before the grid";
+    EXPECT_EQ(error_line(good + "times host\n"), line_of("fingerprint 4 ") + 1) << "a second times line";
 }

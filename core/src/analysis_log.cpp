@@ -4,13 +4,14 @@
 #include <cmath>
 #include <cstdio>
 #include <sstream>
+#include <tuple>
 
 namespace aerostab {
 
 bool FrameRecord::operator==(const FrameRecord& o) const {
     return index == o.index && time == o.time && scale == o.scale && angle == o.angle && tx == o.tx && ty == o.ty &&
            matches == o.matches && inliers == o.inliers && confidence == o.confidence && flags == o.flags &&
-           objects == o.objects;
+           objects == o.objects && fingerprint == o.fingerprint;
 }
 
 LogError::LogError(int line_no, const std::string& what)
@@ -85,6 +86,89 @@ uint32_t parse_flags(std::string_view s, int line) {
     return f;
 }
 
+const char* times_text(LogTimes t) { return t == LogTimes::Counted ? "counted" : "host"; }
+
+std::string hex_text(const std::vector<uint8_t>& v) {
+    static const char* const kHex = "0123456789abcdef";
+    std::string s;
+    for (uint8_t b : v) {
+        s += kHex[b >> 4];
+        s += kHex[b & 15];
+    }
+    return s;
+}
+
+// The fingerprint block at the end of the log: the host's comments, the grid, one line per frame.
+void format_tail(std::ostringstream& o, const AnalysisLog& log) {
+    for (const auto& c : log.comments) o << "# " << c << "\n";
+    const FingerprintGrid& g = log.fingerprints;
+    if (g.cols <= 0) return;
+    o << "fingerprints " << g.cols << "x" << g.rows << " " << g.source << "\n"
+      << "# fingerprint frame mean_luma_per_block (2 hex digits a block, " << g.cols << " a row, rows top to bottom)\n";
+    for (const auto& f : log.frames) o << "fingerprint " << f.index << " " << hex_text(f.fingerprint) << "\n";
+}
+
+std::pair<int, int> parse_size(std::string_view s, int line, const char* what) {
+    const auto x = s.find('x');
+    if (x == std::string_view::npos) throw LogError(line, std::string(what) + " must be WxH");
+    return {parse_num<int>(s.substr(0, x), line, what), parse_num<int>(s.substr(x + 1), line, what)};
+}
+
+// `fingerprints WxH source`: once, before any `fingerprint` line.
+FingerprintGrid parse_grid(const std::vector<std::string_view>& t, int line, const AnalysisLog& log) {
+    if (log.fingerprints.cols > 0) throw LogError(line, "a second 'fingerprints' line");
+    FingerprintGrid g;
+    std::tie(g.cols, g.rows) = parse_size(t[1], line, "fingerprint grid");
+    if (g.cols < 1 || g.rows < 1 || g.cols > 64 || g.rows > 64) throw LogError(line, "fingerprint grid outside 1x1..64x64");
+    for (char c : t[2])
+        if (!((c >= 'a' && c <= 'z') || (c >= '0' && c <= '9'))) throw LogError(line, "bad fingerprint source");
+    g.source = std::string(t[2]);
+    return g;
+}
+
+// `fingerprint <frame> <hex>` of a frame already read.
+void parse_fingerprint(const std::vector<std::string_view>& t, int line, AnalysisLog& log) {
+    const FingerprintGrid& g = log.fingerprints;
+    if (g.cols <= 0) throw LogError(line, "'fingerprint' before the 'fingerprints' line");
+    const int64_t idx = parse_num<int64_t>(t[1], line, "fingerprint frame index");
+    if (idx < 0 || idx >= static_cast<int64_t>(log.frames.size()))
+        throw LogError(line, "fingerprint of frame " + std::string(t[1]) + ", which is not in the log (yet)");
+    std::vector<uint8_t>& fp = log.frames[static_cast<size_t>(idx)].fingerprint;
+    if (!fp.empty()) throw LogError(line, "a second fingerprint of frame " + std::string(t[1]));
+    const std::string_view hex = t[2];
+    if (hex.size() != static_cast<size_t>(2 * g.cols * g.rows))
+        throw LogError(line, "fingerprint needs " + std::to_string(2 * g.cols * g.rows) + " hex digits, has " +
+                                 std::to_string(hex.size()));
+    const auto nib = [&](char c) {
+        if (c >= '0' && c <= '9') return c - '0';
+        if (c >= 'a' && c <= 'f') return c - 'a' + 10;
+        throw LogError(line, "bad fingerprint digit '" + std::string(1, c) + "'");
+    };
+    fp.resize(hex.size() / 2);
+    for (size_t i = 0; i < fp.size(); ++i) fp[i] = static_cast<uint8_t>(nib(hex[2 * i]) * 16 + nib(hex[2 * i + 1]));
+}
+
+// The records added for pass 2's stale-log check; false for any other key.
+bool parse_stale_check_record(const std::vector<std::string_view>& t, int line, AnalysisLog& log) {
+    const std::string_view key = t[0];
+    const size_t fields = key == "times" ? 2 : key == "fingerprints" || key == "fingerprint" ? 3 : 0;
+    if (fields == 0) return false;
+    if (t.size() != fields)
+        throw LogError(line, "'" + std::string(key) + "' needs " + std::to_string(fields - 1) + " field(s), has " +
+                                 std::to_string(t.size() - 1));
+    if (key == "fingerprints") {
+        log.fingerprints = parse_grid(t, line, log);
+    } else if (key == "fingerprint") {
+        parse_fingerprint(t, line, log);
+    } else {
+        if (log.times != LogTimes::Unknown) throw LogError(line, "a second 'times' line");
+        if (t[1] == "host") log.times = LogTimes::Host;
+        else if (t[1] == "counted") log.times = LogTimes::Counted;
+        else throw LogError(line, "unknown times '" + std::string(t[1]) + "' (host|counted)");
+    }
+    return true;
+}
+
 }  // namespace
 
 std::string format_log(const AnalysisLog& log) {
@@ -95,7 +179,9 @@ std::string format_log(const AnalysisLog& log) {
       << "width " << log.width << "\n"
       << "height " << log.height << "\n"
       << "fps " << log.fps_num << "/" << log.fps_den << "\n"
-      << "frames " << log.frames.size() << "\n"
+      << "frames " << log.frames.size() << "\n";
+    if (log.times != LogTimes::Unknown) o << "times " << times_text(log.times) << "\n";
+    o
       << "analysis " << log.analysis_width << "x" << log.analysis_height << "\n";
     for (const auto& [k, v] : log.params) o << "param " << k << " " << (v.empty() ? "-" : v) << "\n";
     o << "# index time scale angle_rad tx ty matches inliers confidence flags\n";
@@ -111,6 +197,7 @@ std::string format_log(const AnalysisLog& log) {
               << num(b.h) << " " << num(b.confidence) << " "
               << (b.state == ObjectState::Measured ? "measured" : "predicted") << "\n";
     }
+    format_tail(o, log);
     return o.str();
 }
 
@@ -220,6 +307,8 @@ AnalysisLog parse_log(std::string_view text) {
             if (x == std::string_view::npos) throw LogError(line_no, "analysis size must be WxH");
             log.analysis_width = parse_num<int>(t[1].substr(0, x), line_no, "analysis width");
             log.analysis_height = parse_num<int>(t[1].substr(x + 1), line_no, "analysis height");
+        } else if (parse_stale_check_record(t, line_no, log)) {
+            // times, fingerprints, fingerprint
         } else if (key == "param") {
             want(3);
             log.params.emplace_back(std::string(t[1]), t[2] == "-" ? std::string() : std::string(t[2]));
@@ -234,6 +323,10 @@ AnalysisLog parse_log(std::string_view text) {
     if (declared_frames != static_cast<int64_t>(log.frames.size()))
         throw LogError(line_no, "log is truncated or padded: header says " + std::to_string(declared_frames) +
                                     " frames, found " + std::to_string(log.frames.size()));
+    if (log.fingerprints.cols > 0)
+        for (const auto& f : log.frames)
+            if (f.fingerprint.empty())
+                throw LogError(line_no, "frame " + std::to_string(f.index) + " has no fingerprint");
     return log;
 }
 

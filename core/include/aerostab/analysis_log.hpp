@@ -28,6 +28,17 @@
 // associated in that frame) or `predicted` (the track coasted on its Kalman
 // prediction between two measured frames). Only confirmed, moving tracks
 // are written. A log without object lines is a log without detection.
+//
+// Added within version 1 (older logs have neither and still load):
+//   times host                    (after `frames`: the `time` column is the host's
+//                                  time of each frame in its own unit; `counted`:
+//                                  the host had none, it is the arrival number)
+//   fingerprints 8x6 rgb          (after the frames: a block grid and what its luma
+//                                  came from, `rgb` packed pixels or `y` the Y plane)
+//   fingerprint 0 7f80...         (one per frame: the mean luma of each block, row
+//                                  by row, 2 hex digits a block)
+// and the host's comment lines before the fingerprints. Pass 2 compares a frame
+// with its fingerprint to refuse a log of another clip (docs/frei0r.md).
 #pragma once
 
 #include <cstdint>
@@ -80,9 +91,20 @@ struct FrameRecord {
     double confidence = 0.0;  // 0..1
     uint32_t flags = kFlagNone;
     std::vector<ObjectRecord> objects;  // moving objects in this frame (may be empty)
+    std::vector<uint8_t> fingerprint;   // mean luma per block, row by row; empty in older logs
 
     Similarity motion() const { return Similarity::from_params(scale, angle, tx, ty); }
     bool operator==(const FrameRecord& o) const;
+};
+
+// How the `time` column counts; Unknown in logs written before `times` was.
+enum class LogTimes : uint8_t { Unknown, Host, Counted };
+
+// The grid of the frames' fingerprints; cols == 0: the log has none.
+struct FingerprintGrid {
+    int cols = 0, rows = 0;
+    std::string source;  // what the luma came from: "rgb" (packed pixels) or "y" (the Y plane)
+    bool operator==(const FingerprintGrid& o) const { return cols == o.cols && rows == o.rows && source == o.source; }
 };
 
 struct AnalysisLog {
@@ -91,6 +113,9 @@ struct AnalysisLog {
     int analysis_width = 0, analysis_height = 0;
     std::vector<std::pair<std::string, std::string>> params;
     std::vector<FrameRecord> frames;  // frames[i].index == i
+    LogTimes times = LogTimes::Unknown;
+    FingerprintGrid fingerprints;       // with cols > 0, every frame has cols * rows values
+    std::vector<std::string> comments;  // the host's notes, written as '#' lines (never read back)
 };
 
 struct LogError : std::runtime_error {
