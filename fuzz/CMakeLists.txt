@@ -16,19 +16,19 @@ target_link_libraries(fuzz_analysis_log PRIVATE aerostab_core)
 
 # The plugin's sources are compiled in (aerostab.so is a MODULE, not linkable).
 set(_plugin_src ${PROJECT_SOURCE_DIR}/plugin/src)
-aerostab_fuzzer(params ${_plugin_src}/params.cpp ${_plugin_src}/plugin.cpp)
+aerostab_fuzzer(params ${AEROSTAB_PLUGIN_SOURCE_FILES})
 target_include_directories(fuzz_params PRIVATE ${_plugin_src} ${PROJECT_SOURCE_DIR}/plugin/include)
-target_link_libraries(fuzz_params PRIVATE aerostab_core)
+target_link_libraries(fuzz_params PRIVATE aerostab_core aerostab_common)
 
 aerostab_fuzzer(aerohost_args ${_plugin_src}/params.cpp)
 target_include_directories(fuzz_aerohost_args PRIVATE ${_plugin_src} ${PROJECT_SOURCE_DIR}/plugin/include)
 target_link_libraries(fuzz_aerohost_args PRIVATE aerostab_core aerostab_media ${CMAKE_DL_LIBS})
 
 if(TARGET aerostab_frei0r)
-  aerostab_fuzzer(frei0r_log ${_plugin_src}/frei0r_adapter.cpp ${_plugin_src}/params.cpp ${_plugin_src}/plugin.cpp)
+  aerostab_fuzzer(frei0r_log ${AEROSTAB_FREI0R_SOURCE_FILES} ${AEROSTAB_PLUGIN_SOURCE_FILES})
   target_include_directories(fuzz_frei0r_log PRIVATE ${_plugin_src} ${PROJECT_SOURCE_DIR}/plugin/include
                              ${AEROSTAB_FREI0R_INCLUDE_DIR})
-  target_link_libraries(fuzz_frei0r_log PRIVATE aerostab_core)
+  target_link_libraries(fuzz_frei0r_log PRIVATE aerostab_core aerostab_common)
 else()
   message(STATUS "fuzz: the frei0r filter is not built (no frei0r.h); fuzz_frei0r_log skipped")
 endif()

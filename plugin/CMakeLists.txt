@@ -1,11 +1,15 @@
 # aerostab.so: the C ABI (include/aerostab_plugin.h) over core/.
-add_library(aerostab_plugin MODULE src/plugin.cpp src/params.cpp)
+set(AEROSTAB_PLUGIN_SOURCES src/plugin.cpp src/params.cpp src/frame_fingerprint.cpp src/frame_times.cpp)
+# fuzz/ compiles the same sources into its targets (a MODULE cannot be linked).
+list(TRANSFORM AEROSTAB_PLUGIN_SOURCES PREPEND ${CMAKE_CURRENT_SOURCE_DIR}/ OUTPUT_VARIABLE _abs)
+set(AEROSTAB_PLUGIN_SOURCE_FILES ${_abs} PARENT_SCOPE)
+add_library(aerostab_plugin MODULE ${AEROSTAB_PLUGIN_SOURCES})
 set_target_properties(aerostab_plugin PROPERTIES
   OUTPUT_NAME aerostab PREFIX ""
   CXX_VISIBILITY_PRESET hidden VISIBILITY_INLINES_HIDDEN ON
   LIBRARY_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})
 target_include_directories(aerostab_plugin PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
-target_link_libraries(aerostab_plugin PRIVATE aerostab_core)
+target_link_libraries(aerostab_plugin PRIVATE aerostab_core aerostab_common)
 # Resolve everything at link time: a missing symbol must fail the build, not the host's dlopen.
 target_link_options(aerostab_plugin PRIVATE -Wl,--no-undefined)
 
@@ -15,18 +19,32 @@ target_include_directories(aerostab_plugin_abi INTERFACE ${CMAKE_CURRENT_SOURCE_
 
 # frei0r filter: a sibling aerostab.so in <build>/frei0r-1/ that ffmpeg (-vf frei0r),
 # MLT (melt, Kdenlive, Shotcut) and GStreamer (frei0r-filter-aerostab) load. The
-# adapter (src/frei0r_adapter.cpp) talks to the same C ABI, compiled into the same
-# module from the same sources, over the same core. See docs/frei0r.md.
+# adapter (src/frei0r/) talks to the C ABI only, compiled into the same module
+# with the plugin's sources, over the same core. See docs/frei0r.md.
 find_path(AEROSTAB_FREI0R_INCLUDE_DIR frei0r.h)
 option(AEROSTAB_BUILD_FREI0R "Build the frei0r filter (needs frei0r.h, Debian: frei0r-plugins-dev)" ON)
 if(AEROSTAB_BUILD_FREI0R AND AEROSTAB_FREI0R_INCLUDE_DIR)
-  add_library(aerostab_frei0r MODULE src/frei0r_adapter.cpp src/plugin.cpp src/params.cpp)
+  set(AEROSTAB_FREI0R_SOURCES src/frei0r/entry_points.cpp src/frei0r/params.cpp src/frei0r/analysis_session.cpp
+      src/frei0r/render.cpp src/frei0r/abi.cpp src/frei0r/messages.cpp src/frei0r/host_quirks.cpp)
+  # The adapter sees the ABI header, frei0r.h and the path helpers only (no core/, no
+  # plugin internals): that it goes through the ABI is checked by the compiler.
+  add_library(aerostab_frei0r_adapter OBJECT ${AEROSTAB_FREI0R_SOURCES})
+  list(TRANSFORM AEROSTAB_FREI0R_SOURCES PREPEND ${CMAKE_CURRENT_SOURCE_DIR}/ OUTPUT_VARIABLE _abs)
+  set(AEROSTAB_FREI0R_SOURCE_FILES ${_abs} PARENT_SCOPE)
+  set_target_properties(aerostab_frei0r_adapter PROPERTIES
+    POSITION_INDEPENDENT_CODE ON CXX_VISIBILITY_PRESET hidden VISIBILITY_INLINES_HIDDEN ON)
+  target_include_directories(aerostab_frei0r_adapter PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/include
+                             ${AEROSTAB_FREI0R_INCLUDE_DIR})
+  target_include_directories(aerostab_frei0r_adapter PRIVATE
+                             $<TARGET_PROPERTY:aerostab_common,INTERFACE_INCLUDE_DIRECTORIES>)
+
+  add_library(aerostab_frei0r MODULE $<TARGET_OBJECTS:aerostab_frei0r_adapter> ${AEROSTAB_PLUGIN_SOURCES})
   set_target_properties(aerostab_frei0r PROPERTIES
     OUTPUT_NAME aerostab PREFIX ""
     CXX_VISIBILITY_PRESET hidden VISIBILITY_INLINES_HIDDEN ON
     LIBRARY_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/frei0r-1)
-  target_include_directories(aerostab_frei0r PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/include ${AEROSTAB_FREI0R_INCLUDE_DIR})
-  target_link_libraries(aerostab_frei0r PRIVATE aerostab_core)
+  target_include_directories(aerostab_frei0r PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/include)
+  target_link_libraries(aerostab_frei0r PRIVATE aerostab_core aerostab_common)
   target_link_options(aerostab_frei0r PRIVATE -Wl,--no-undefined)
   # ffmpeg, MLT and GStreamer all search /usr/local/lib/frei0r-1 and /usr/lib/frei0r-1
   # (not the multiarch libdir), or the directories in FREI0R_PATH.

@@ -41,7 +41,7 @@ struct ShakyClip {
 };
 
 aerostab_frame desc(cv::Mat& m, int64_t index) {
-    return aerostab_frame{m.cols, m.rows, static_cast<int32_t>(m.step), AEROSTAB_PIX_BGR24, m.data, index, index / 25.0, {}, {}};
+    return aerostab_frame{m.cols, m.rows, static_cast<int32_t>(m.step), AEROSTAB_PIX_BGR24, m.data, index, index / 25.0, {}, {}, 0};
 }
 
 std::string temp_path(const char* name) { return std::string(testing::TempDir()) + name; }
@@ -114,7 +114,7 @@ TEST(PluginAbi, BothPassesStabilizeSyntheticFrames) {
     aerostab_instance* inst = api->create();
     ASSERT_EQ(api->set_param(inst, "log", log.c_str()), AEROSTAB_OK);
     ASSERT_EQ(api->set_param(inst, "border", "black"), AEROSTAB_OK);
-    const aerostab_stream_info info{320, 240, AEROSTAB_PIX_BGR24, 25, 1, n, 0, 0};
+    const aerostab_stream_info info{320, 240, AEROSTAB_PIX_BGR24, 25, 1, n, 0, 0, 0, 0};
     ASSERT_EQ(api->begin_analysis(inst, &info), AEROSTAB_OK) << api->last_error(inst);
     for (int k = 0; k < n; ++k) {
         cv::Mat f = clip.frame(k);
@@ -158,7 +158,7 @@ TEST(PluginAbi, MisuseGivesErrorsNotCrashes) {
     const aerostab_api* api = load();
     ASSERT_NE(api, nullptr);
     aerostab_instance* inst = api->create();
-    const aerostab_stream_info info{64, 48, AEROSTAB_PIX_BGR24, 25, 1, 3, 0, 0};
+    const aerostab_stream_info info{64, 48, AEROSTAB_PIX_BGR24, 25, 1, 3, 0, 0, 0, 0};
     cv::Mat f(48, 64, CV_8UC3, cv::Scalar::all(9)), o = f.clone();
     aerostab_frame in = desc(f, 0), out = desc(o, 0);
 
@@ -244,7 +244,7 @@ TEST(PluginAbi, TwoInstancesInTwoThreads) {
     auto run = [&](int t) {
         aerostab_instance* inst = api->create();
         api->set_param(inst, "log", logs[t].c_str());
-        const aerostab_stream_info info{320, 240, AEROSTAB_PIX_BGR24, 25, 1, 12, 0, 0};
+        const aerostab_stream_info info{320, 240, AEROSTAB_PIX_BGR24, 25, 1, 12, 0, 0, 0, 0};
         aerostab_status s = api->begin_analysis(inst, &info);
         for (int k = 0; k < 12 && s == AEROSTAB_OK; ++k) {
             cv::Mat f = clip.frame(k);

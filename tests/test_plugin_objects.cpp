@@ -61,7 +61,7 @@ struct MoverClip {
 };
 
 aerostab_frame desc(cv::Mat& m, int64_t index) {
-    return aerostab_frame{m.cols, m.rows, static_cast<int32_t>(m.step), AEROSTAB_PIX_BGR24, m.data, index, index / 30.0, {}, {}};
+    return aerostab_frame{m.cols, m.rows, static_cast<int32_t>(m.step), AEROSTAB_PIX_BGR24, m.data, index, index / 30.0, {}, {}, 0};
 }
 
 std::string temp_path(const char* name) { return std::string(testing::TempDir()) + name; }
@@ -81,7 +81,7 @@ std::vector<aerostab_object> objects(const aerostab_api* api, aerostab_instance*
     return v;
 }
 
-const aerostab_stream_info kInfo{MoverClip::W, MoverClip::H, AEROSTAB_PIX_BGR24, 30, 1, 50, 0, 0};
+const aerostab_stream_info kInfo{MoverClip::W, MoverClip::H, AEROSTAB_PIX_BGR24, 30, 1, 50, 0, 0, 0, 0};
 
 void pass1(const aerostab_api* api, aerostab_instance* inst, const MoverClip& clip) {
     ASSERT_EQ(api->begin_analysis(inst, &kInfo), AEROSTAB_OK) << api->last_error(inst);

@@ -323,6 +323,7 @@ const char* status_name(aerostab_status s) {
     case AEROSTAB_ERR_IO: return "IO";
     case AEROSTAB_ERR_LOG: return "LOG";
     case AEROSTAB_ERR_INTERNAL: return "INTERNAL";
+    case AEROSTAB_ERR_WRONG_FRAME: return "WRONG_FRAME";
     }
     return "unknown status";
 }
@@ -417,6 +418,7 @@ public:
     explicit Instance(const Plugin& plugin) : api_(plugin.api()) {
         inst_ = api_.create();
         if (!inst_) runtime_error("plugin '" + plugin.path() + "' could not create an instance: " + error_text(nullptr));
+        if (AEROSTAB_API_HAS(&api_, set_host_flags)) api_.set_host_flags(inst_, AEROSTAB_HOST_SIZED_STRUCTS);  // our structs carry struct_size
     }
     ~Instance() { api_.destroy(inst_); }
     Instance(const Instance&) = delete;
@@ -605,6 +607,7 @@ aerostab_stream_info stream_info(const media::VideoReader& reader, int64_t frame
         si.fps_den = vi.frame_rate.den;
     }
     si.frame_count = frames;
+    si.struct_size = sizeof si;
     // AVColorRange 2 = JPEG (full); AVChromaLocation 1..6 = left, center, topleft,
     // top, bottomleft, bottom (the ABI's order, from 0); unspecified = left, the
     // MPEG-2/H.264/HEVC default (MJPEG's decoder says "center" itself).
@@ -621,8 +624,7 @@ aerostab_frame make_frame(media::Frame& f, int64_t first_pts, const media::Video
     af.pixfmt = abi_format(f.format);
     if (media::is_planar(f.format)) {
         for (int i = 0; i < 3; ++i) {
-            // The plugin only reads the input; the ABI's pointers are not const.
-            af.planes[i] = const_cast<uint8_t*>(f.planes[i]);
+            af.planes[i] = f.planes[i];
             af.plane_stride[i] = f.plane_stride[i];
         }
     } else {
@@ -631,6 +633,7 @@ aerostab_frame make_frame(media::Frame& f, int64_t first_pts, const media::Video
     }
     af.index = f.index;
     af.timestamp = double(f.pts - first_pts) * vi.time_base.value();  // seconds from the first frame
+    af.struct_size = sizeof af;
     return af;
 }
 

@@ -12,9 +12,20 @@
  *   -> begin_render (reads the log) -> render_frame (any frame, by index)
  *   -> end_render -> destroy.
  * Pass 2 may run in a later process: only the log connects the passes.
+ * The log also records each frame's timestamp and a fingerprint of its
+ * pixels: render_frame refuses frames that do not look like the analysed
+ * ones (a log of another clip), and a host that knows times but not indices
+ * (frei0r) finds frames with find_frame. See docs/frei0r.md.
  *
  * Every function that can fail returns an aerostab_status; on failure
  * last_error() describes it. No C++ exception crosses this boundary.
+ *
+ * Strings the plugin returns: version_string() and the strings of
+ * param_info() are static (valid while the plugin stays loaded);
+ * last_error(inst) is valid until the next call on inst or its destroy
+ * (last_error(NULL): until the next failing call without an instance in
+ * the same thread). Copy them to keep them longer. get_param() copies into
+ * the caller's buffer.
  *
  * Threads: one instance must be used by one thread at a time; different
  * instances are independent and may run in different threads at once.
@@ -37,6 +48,20 @@
  *   api->struct_size >= offsetof(aerostab_api, member) + sizeof(api->member)
  * and the pointer is not NULL; AEROSTAB_API_HAS(api, member) tests exactly
  * that. AEROSTAB_ABI_VERSION stays 1 while the table only grows.
+ *
+ * Extending the structs: aerostab_stream_info and aerostab_frame grow the
+ * same way, members appended at the end, with a struct_size the host sets
+ * to sizeof. struct_size itself came late (after the planar members), so
+ * the plugin reads it only from a host that announced it with
+ * set_host_flags(inst, AEROSTAB_HOST_SIZED_STRUCTS); from such a host it
+ * reads a member only when struct_size covers it, and takes the default
+ * (0) otherwise. Without the announcement (hosts built before) the structs
+ * are read as they were: the planar members only for planar formats.
+ *
+ * Fixed-size fields: the structs hold int32_t where an enum is meant (the
+ * enums below list the values), so their layout never depends on how a
+ * compiler sizes an enum, and a value the plugin does not know is an
+ * error, not undefined behaviour.
  */
 #ifndef AEROSTAB_PLUGIN_H
 #define AEROSTAB_PLUGIN_H
@@ -60,7 +85,10 @@ typedef enum aerostab_status {
     AEROSTAB_ERR_BAD_VALUE = 4,        /* unparsable or out of range */
     AEROSTAB_ERR_IO = 5,               /* log cannot be read or written */
     AEROSTAB_ERR_LOG = 6,              /* log damaged or from another clip */
-    AEROSTAB_ERR_INTERNAL = 7
+    AEROSTAB_ERR_INTERNAL = 7,
+    /* ---- appended ---- */
+    AEROSTAB_ERR_WRONG_FRAME = 8       /* render_frame: the frame does not look like the one
+                                          analysed at its index (its fingerprint in the log) */
 } aerostab_status;
 
 typedef enum aerostab_pixfmt {
@@ -118,7 +146,7 @@ typedef enum aerostab_param_type {
 
 typedef struct aerostab_param_info {
     const char *name;
-    aerostab_param_type type;
+    int32_t type;              /* aerostab_param_type */
     const char *default_value; /* as text, the form set_param accepts */
     double min_value;          /* INT/DOUBLE only */
     double max_value;          /* INT/DOUBLE only */
@@ -126,11 +154,18 @@ typedef struct aerostab_param_info {
     const char *help;          /* one line */
 } aerostab_param_info;
 
+/* How the timestamps of a pass count (aerostab_stream_info.times). */
+typedef enum aerostab_times {
+    AEROSTAB_TIMES_HOST = 0,   /* the host's time of each frame, in its own unit (aerohost: seconds
+                                  from the first frame; frei0r hosts: ms or s, see docs/frei0r.md) */
+    AEROSTAB_TIMES_COUNTED = 1 /* the host has no times: timestamp is the frame's arrival number */
+} aerostab_times;
+
 /* Geometry of the stream a pass runs over. */
 typedef struct aerostab_stream_info {
     int32_t width;
     int32_t height;
-    aerostab_pixfmt pixfmt;
+    int32_t pixfmt;      /* aerostab_pixfmt */
     int32_t fps_num;     /* nominal frame rate, fps_num/fps_den; 0/0 if unknown */
     int32_t fps_den;
     int64_t frame_count; /* expected number of frames, or -1 if unknown */
@@ -138,21 +173,30 @@ typedef struct aerostab_stream_info {
      * the first release, which sends packed formats only, has no such members) ---- */
     int32_t color_range;   /* aerostab_color_range; 0 = limited */
     int32_t chroma_siting; /* aerostab_chroma_siting; 0 = left (ignored for 4:4:4) */
+    /* ---- appended; read ONLY from a host that set AEROSTAB_HOST_SIZED_STRUCTS,
+     * and each member only when struct_size covers it ---- */
+    uint32_t struct_size;  /* sizeof(aerostab_stream_info) of the host */
+    int32_t times;         /* begin_analysis: aerostab_times, recorded in the log (0 = host) */
 } aerostab_stream_info;
 
-/* One frame. The plugin never keeps the pointers. */
+/* One frame. The plugin never keeps the pointers. The pixels are const: the
+ * plugin only reads a frame it is given, except render_frame's `out`, whose
+ * pixels it writes (they must point to writable memory). */
 typedef struct aerostab_frame {
     int32_t width;
     int32_t height;
     int32_t stride;        /* packed formats: bytes from one row to the next, >= width*bpp */
-    aerostab_pixfmt pixfmt;
-    uint8_t *data;         /* packed formats: the pixels; not read for planar formats */
+    int32_t pixfmt;        /* aerostab_pixfmt */
+    const uint8_t *data;   /* packed formats: the pixels; not read for planar formats */
     int64_t index;         /* 0-based position in the clip: frames are keyed by this */
-    double timestamp;      /* seconds, informational only */
+    double timestamp;      /* the host's time of the frame (see aerostab_times): analyze_frame
+                              records it in the log, find_frame looks frames up by it */
     /* ---- appended; read by the plugin ONLY when pixfmt is planar (a host of
      * the first release never sends those, so its shorter struct is safe) ---- */
-    uint8_t *planes[3];       /* Y, Cb, Cr (see "Planar frames") */
+    const uint8_t *planes[3]; /* Y, Cb, Cr (see "Planar frames") */
     int32_t plane_stride[3];  /* bytes from one row of a plane to the next */
+    /* ---- appended; read ONLY from a host that set AEROSTAB_HOST_SIZED_STRUCTS ---- */
+    uint32_t struct_size;     /* sizeof(aerostab_frame) of the host */
 } aerostab_frame;
 
 /* One tracked moving object in one frame (get_objects). */
@@ -195,7 +239,12 @@ typedef struct aerostab_api {
      * pass 1 found (frames without an estimate and why, scene cuts, tracks).
      * The read-only name "log_frames" gives, after end_analysis or begin_render, the
      * number of frames in the log (pass 2 on its own: how many frames the host must
-     * meet; begin_render checks info->frame_count against it unless that is -1). */
+     * meet; begin_render checks info->frame_count against it unless that is -1).
+     * After begin_render, the read-only "log_times" gives how the log's times count:
+     * "host", "counted" (aerostab_times) or "unknown" (a log written before they were
+     * recorded), and "log_fingerprints" "1" when render_frame checks the frames against
+     * the log's fingerprints (see render_frame), else "0" (an older log, or one made
+     * from frames of the other kind). */
     aerostab_status (*get_param)(aerostab_instance *inst, const char *name, char *buf, size_t buf_size);
 
     /* Pass 1. */
@@ -208,7 +257,14 @@ typedef struct aerostab_api {
     /* in and out have the stream's geometry and may not overlap; out->data (or, planar,
      * every out->planes[i]) is filled. With draw_tracks, planar frames get the boxes in
      * Y, Cb and Cr (a red of BT.601 values: with a BT.709 or BT.2020 matrix it shows as
-     * a slightly different red). */
+     * a slightly different red).
+     * Stale logs: when the log has frame fingerprints (pass 1 of this version writes
+     * them) made from frames of the same kind (packed RGB, or planar Y), `in` is
+     * compared with the fingerprint of its index. A frame that differs by more than
+     * 4 levels on average is not rendered: out gets the input unchanged and the call
+     * returns ERR_WRONG_FRAME. If that happens on the first frame checked, the log is
+     * taken as another clip's and every later render_frame of the pass fails the
+     * same way; after a frame has matched, only the frame that differs fails. */
     aerostab_status (*render_frame)(aerostab_instance *inst, const aerostab_frame *in, aerostab_frame *out);
     aerostab_status (*end_render)(aerostab_instance *inst);
 
@@ -237,7 +293,28 @@ typedef struct aerostab_api {
     /* Nonzero when begin_analysis/begin_render accept `pixfmt` (an aerostab_pixfmt
      * value). Without this member a plugin takes BGR24 and RGBA32 only. */
     int32_t (*supports_pixfmt)(int32_t pixfmt);
+
+    /* What the host is, said once after create (flags: AEROSTAB_HOST_*; unknown
+     * bits are ERR_BAD_VALUE). See "Extending the structs" above. */
+    aerostab_status (*set_host_flags)(aerostab_instance *inst, uint32_t flags);
+
+    /* Pass 2, for hosts that know a frame's time but not its index (frei0r): the
+     * index of the log frame whose recorded time (its timestamp in pass 1) is
+     * nearest to `time`. ERR_INVALID_ARGUMENT when `time` lies more than half a
+     * frame interval (the median step of the log's times) before its first or after
+     * its last frame; ERR_LOG when the log cannot be searched by time (no frames,
+     * or times that do not increase); ERR_STATE outside begin_render/end_render. */
+    aerostab_status (*find_frame)(aerostab_instance *inst, double time, int64_t *index);
+
+    /* Pass 1: a line of text (no newline) end_analysis writes into the log as a
+     * comment ("# " + text), for a person reading it: how the host fed the frames.
+     * Comments are never read back. ERR_STATE outside begin_analysis/end_analysis. */
+    aerostab_status (*add_log_comment)(aerostab_instance *inst, const char *text);
 } aerostab_api;
+
+/* set_host_flags: every aerostab_stream_info and aerostab_frame this host
+ * passes has struct_size set. */
+#define AEROSTAB_HOST_SIZED_STRUCTS 1u
 
 /* Nonzero when the plugin's table has `member` and it is not NULL. */
 #define AEROSTAB_API_HAS(api, member)                                                                          \

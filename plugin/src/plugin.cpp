@@ -2,6 +2,7 @@
 // its arguments and the call order, catches every exception and reports
 // through a status and last_error(); nothing C++ escapes.
 #include <algorithm>
+#include <cerrno>
 #include <cmath>
 #include <cstdio>
 #include <chrono>
@@ -14,18 +15,17 @@
 #include <set>
 #include <sstream>
 #include <string>
-#include <fcntl.h>
-#include <unistd.h>
-
-#include <cerrno>
-
 #include <opencv2/imgproc.hpp>
 
 #include "aerostab/analyzer.hpp"
 #include "aerostab/compensator.hpp"
 #include "aerostab/moving_objects.hpp"
 #include "aerostab/planar.hpp"
+#include "aerostab_common/atomic_file.hpp"
 #include "aerostab_plugin.h"
+#include "frame_fingerprint.hpp"
+#include "frame_times.hpp"
+#include "number_text.hpp"
 #include "params.hpp"
 
 using namespace aerostab;
@@ -34,6 +34,7 @@ struct aerostab_instance {
     enum class State { Idle, Analyzing, Rendering };
     State state = State::Idle;
     std::string error;
+    bool sized_structs = false;  // the host sets struct_size (set_host_flags)
     std::map<std::string, std::string> values = plugin::default_values();
     aerostab_stream_info info{};
     // Planar formats: each plane's geometry (from the pixel format, range and siting of the pass).
@@ -42,9 +43,15 @@ struct aerostab_instance {
     std::unique_ptr<Analyzer> analyzer;
     int64_t queued = 0;  // frames pushed into the analyzer
     std::vector<double> times;  // host timestamp of each pushed frame
+    std::vector<std::vector<uint8_t>> fingerprints;  // of each pushed frame
     AnalysisLog log;
     bool have_log = false;  // log is a complete analysis (after end_analysis or begin_render)
     std::unique_ptr<Compensator> compensator;
+    // Pass 2's stale-log check: the frames are compared with the log's
+    // fingerprints; the first frame compared decides for the whole pass.
+    bool check_fingerprints = false, frame_matched = false;
+    std::string stale_error;  // set when the first frame compared differs
+    std::unique_ptr<plugin::FrameTimes> frame_times;  // find_frame's index, made on its first call
     // detect=after: the detector on pass 2's output, and its tracks once
     // finished (per frame, input and stabilized pixels).
     std::unique_ptr<StabilizedObjectDetector> after;
@@ -103,15 +110,6 @@ struct PixelLayout {
     int shift_x = 0, shift_y = 0, bits = 8;  // planar
 };
 
-// A host may pass any value in an enum field; loading one that is not an
-// enumerator is undefined behaviour in C++, so the bytes are read as an int.
-int32_t raw_pixfmt(const aerostab_pixfmt& f) {
-    int32_t v = 0;
-    static_assert(sizeof(aerostab_pixfmt) == sizeof(int32_t), "enum of int size");
-    std::memcpy(&v, &f, sizeof v);
-    return v;
-}
-
 bool pixel_layout(int32_t f, PixelLayout& p) {
     p = PixelLayout{};
     switch (f) {
@@ -127,18 +125,43 @@ bool pixel_layout(int32_t f, PixelLayout& p) {
     }
 }
 
+// Whether a host's struct of struct_size bytes holds the member at [offset, offset + size).
+bool covers(uint32_t struct_size, size_t offset, size_t size) { return struct_size >= offset + size; }
+
+// A sized host's struct must at least reach its struct_size (all that
+// existed when it came); what is appended later is read when covered.
+aerostab_status check_struct_size(aerostab_instance* inst, uint32_t size, size_t min_size, const char* what) {
+    if (size >= min_size) return AEROSTAB_OK;
+    return fail(inst, AEROSTAB_ERR_INVALID_ARGUMENT,
+                std::string(what) + " struct_size " + std::to_string(size) + " is below " + std::to_string(min_size));
+}
+
+// The members a sized host appended (the times of pass 1); defaults otherwise.
+aerostab_status check_info_tail(aerostab_instance* inst, const aerostab_stream_info* info, aerostab_stream_info& out) {
+    if (!inst->sized_structs) return AEROSTAB_OK;
+    const size_t min_size = offsetof(aerostab_stream_info, struct_size) + sizeof(info->struct_size);
+    if (aerostab_status s = check_struct_size(inst, info->struct_size, min_size, "stream info")) return s;
+    out.struct_size = info->struct_size;
+    if (covers(info->struct_size, offsetof(aerostab_stream_info, times), sizeof info->times)) {
+        if (info->times != AEROSTAB_TIMES_HOST && info->times != AEROSTAB_TIMES_COUNTED)
+            return fail(inst, AEROSTAB_ERR_INVALID_ARGUMENT, "unknown times " + std::to_string(info->times));
+        out.times = info->times;
+    }
+    return AEROSTAB_OK;
+}
+
 // Checks the stream info and copies it to `out`. The members appended after
 // the first release are read only for planar formats: a host of that
-// release passes a shorter struct (and packed formats only).
+// release passes a shorter struct (and packed formats only); those after
+// them only from a sized host (check_info_tail).
 aerostab_status check_info(aerostab_instance* inst, const aerostab_stream_info* info, aerostab_stream_info& out) {
     if (!info) return fail(inst, AEROSTAB_ERR_INVALID_ARGUMENT, "NULL stream info");
     if (info->width < 1 || info->height < 1 || info->width > 32768 || info->height > 32768)
         return fail(inst, AEROSTAB_ERR_INVALID_ARGUMENT,
                     "frame size " + std::to_string(info->width) + "x" + std::to_string(info->height) + " unsupported");
     PixelLayout p;
-    if (!pixel_layout(raw_pixfmt(info->pixfmt), p))
-        return fail(inst, AEROSTAB_ERR_INVALID_ARGUMENT,
-                    "unsupported pixel format " + std::to_string(raw_pixfmt(info->pixfmt)));
+    if (!pixel_layout(info->pixfmt, p))
+        return fail(inst, AEROSTAB_ERR_INVALID_ARGUMENT, "unsupported pixel format " + std::to_string(info->pixfmt));
     if (info->fps_num < 0 || info->fps_den < 0) return fail(inst, AEROSTAB_ERR_INVALID_ARGUMENT, "negative frame rate");
     out = aerostab_stream_info{};
     std::memcpy(&out, info, offsetof(aerostab_stream_info, color_range));
@@ -150,7 +173,7 @@ aerostab_status check_info(aerostab_instance* inst, const aerostab_stream_info* 
         out.color_range = info->color_range;
         out.chroma_siting = info->chroma_siting;
     }
-    return AEROSTAB_OK;
+    return check_info_tail(inst, info, out);
 }
 
 // The pass's plane geometry (none for packed formats).
@@ -168,7 +191,11 @@ void set_planes(aerostab_instance* inst) {
 aerostab_status check_frame(aerostab_instance* inst, const aerostab_frame* f, const char* which) {
     const std::string w = which;
     if (!f) return fail(inst, AEROSTAB_ERR_INVALID_ARGUMENT, "NULL " + w + " frame");
-    if (raw_pixfmt(f->pixfmt) != inst->info.pixfmt)
+    if (inst->sized_structs)
+        if (aerostab_status s = check_struct_size(
+                inst, f->struct_size, offsetof(aerostab_frame, struct_size) + sizeof(f->struct_size), which))
+            return s;
+    if (f->pixfmt != inst->info.pixfmt)
         return fail(inst, AEROSTAB_ERR_INVALID_ARGUMENT, w + " frame pixel format differs from the pass's");
     if (f->width != inst->info.width || f->height != inst->info.height)
         return fail(inst, AEROSTAB_ERR_INVALID_ARGUMENT,
@@ -196,8 +223,12 @@ aerostab_status check_frame(aerostab_instance* inst, const aerostab_frame* f, co
     return AEROSTAB_OK;
 }
 
+// cv::Mat has no read-only view: an input frame's const pixels are only
+// read through it, and render_frame's `out` points to writable memory (the ABI's contract).
+uint8_t* pixels(const uint8_t* p) { return const_cast<uint8_t*>(p); }
+
 cv::Mat wrap(const aerostab_frame* f) {
-    return cv::Mat(f->height, f->width, f->pixfmt == AEROSTAB_PIX_BGR24 ? CV_8UC3 : CV_8UC4, f->data,
+    return cv::Mat(f->height, f->width, f->pixfmt == AEROSTAB_PIX_BGR24 ? CV_8UC3 : CV_8UC4, pixels(f->data),
                    static_cast<size_t>(f->stride));
 }
 
@@ -207,7 +238,7 @@ std::vector<cv::Mat> wrap_planes(const aerostab_instance* inst, const aerostab_f
     for (size_t i = 0; i < 3; ++i) {
         const PlaneGeometry& g = inst->planes[i];
         const cv::Size s = plane_size(f->width, f->height, g);
-        m[i] = cv::Mat(s, g.bits > 8 ? CV_16UC1 : CV_8UC1, f->planes[i], static_cast<size_t>(f->plane_stride[i]));
+        m[i] = cv::Mat(s, g.bits > 8 ? CV_16UC1 : CV_8UC1, pixels(f->planes[i]), static_cast<size_t>(f->plane_stride[i]));
     }
     return m;
 }
@@ -324,9 +355,17 @@ void draw_objects_planar(std::vector<cv::Mat>& planes, const std::vector<PlaneGe
 void collect(aerostab_instance* inst, bool wait) {
     FrameAnalysis a;
     while (inst->analyzer->next(a, wait)) {
-        a.record.time = inst->times[static_cast<size_t>(a.record.index)];
+        const size_t k = static_cast<size_t>(a.record.index);
+        a.record.time = inst->times[k];
+        a.record.fingerprint = std::move(inst->fingerprints[k]);
         inst->log.frames.push_back(a.record);
     }
+}
+
+// What a checked frame looks like (frame_fingerprint.hpp).
+std::vector<uint8_t> fingerprint_of(const aerostab_instance* inst, const aerostab_frame* f) {
+    if (inst->planes.empty()) return plugin::fingerprint_packed(wrap(f), f->pixfmt == AEROSTAB_PIX_RGBA32);
+    return plugin::fingerprint_luma(wrap_planes(inst, f)[0], inst->planes[0].bits);
 }
 
 const char* api_version_string() { return kVersion; }
@@ -419,6 +458,19 @@ std::string stage_times_text(const aerostab_instance& inst) {
     return b;
 }
 
+// The read-only "log_times" and "log_fingerprints" (after begin_render) in
+// `text`; text stays empty for other names.
+aerostab_status stale_check_value(aerostab_instance* inst, const char* name, std::string& text) {
+    const bool times = std::strcmp(name, "log_times") == 0;
+    if (!times && std::strcmp(name, "log_fingerprints") != 0) return AEROSTAB_OK;
+    if (inst->state != aerostab_instance::State::Rendering)
+        return fail(inst, AEROSTAB_ERR_STATE, std::string(name) + " comes after begin_render");
+    const LogTimes t = inst->log.times;
+    if (times) text = t == LogTimes::Host ? "host" : t == LogTimes::Counted ? "counted" : "unknown";
+    else text = inst->check_fingerprints ? "1" : "0";
+    return AEROSTAB_OK;
+}
+
 aerostab_status api_get_param(aerostab_instance* inst, const char* name, char* buf, size_t size) {
     return guarded(inst, [&] {
         if (!name || !buf) return fail(inst, AEROSTAB_ERR_INVALID_ARGUMENT, "NULL parameter name or buffer");
@@ -442,6 +494,13 @@ aerostab_status api_get_param(aerostab_instance* inst, const char* name, char* b
             std::memcpy(buf, text.c_str(), text.size() + 1);
             return AEROSTAB_OK;
         }
+        std::string text;
+        if (aerostab_status s = stale_check_value(inst, name, text)) return s;
+        if (!text.empty()) {
+            if (text.size() + 1 > size) return fail(inst, AEROSTAB_ERR_BAD_VALUE, "buffer too small");
+            std::memcpy(buf, text.c_str(), text.size() + 1);
+            return AEROSTAB_OK;
+        }
         const auto it = inst->values.find(name);
         if (it == inst->values.end())
             return fail(inst, AEROSTAB_ERR_UNKNOWN_PARAM, std::string("unknown parameter '") + name + "'");
@@ -449,6 +508,14 @@ aerostab_status api_get_param(aerostab_instance* inst, const char* name, char* b
         std::memcpy(buf, it->second.c_str(), it->second.size() + 1);
         return AEROSTAB_OK;
     });
+}
+
+// What pass 2 checks a log against: how the times count and the frames' fingerprints.
+void record_stale_check_fields(AnalysisLog& log, const aerostab_stream_info& si) {
+    PixelLayout p;
+    pixel_layout(si.pixfmt, p);
+    log.times = si.times == AEROSTAB_TIMES_COUNTED ? LogTimes::Counted : LogTimes::Host;
+    log.fingerprints = FingerprintGrid{plugin::kFingerprintCols, plugin::kFingerprintRows, plugin::fingerprint_source(p.planar)};
 }
 
 aerostab_status api_begin_analysis(aerostab_instance* inst, const aerostab_stream_info* info) {
@@ -469,6 +536,7 @@ aerostab_status api_begin_analysis(aerostab_instance* inst, const aerostab_strea
         set_planes(inst);
         inst->queued = 0;
         inst->times.clear();
+        inst->fingerprints.clear();
         inst->log = AnalysisLog{};
         inst->log.width = info->width;
         inst->log.height = info->height;
@@ -478,6 +546,7 @@ aerostab_status api_begin_analysis(aerostab_instance* inst, const aerostab_strea
         inst->log.analysis_height = inst->analyzer->analysis_size().height;
         inst->log.params = ap.describe();
         if (inst->values.at("detect") == "after") inst->log.params.emplace_back("objects", "after");
+        record_stale_check_fields(inst->log, si);
         inst->have_log = false;
         if (info->frame_count > 0) inst->log.frames.reserve(static_cast<size_t>(info->frame_count));
         inst->state = aerostab_instance::State::Analyzing;
@@ -502,36 +571,11 @@ aerostab_status api_analyze_frame(aerostab_instance* inst, const aerostab_frame*
             inst->analyzer->push(luma_to_grey(y, inst->full_range, inst->planes[0].bits));
         }
         inst->times.push_back(frame->timestamp);
+        inst->fingerprints.push_back(fingerprint_of(inst, frame));
         ++inst->queued;
         collect(inst, false);
         return AEROSTAB_OK;
     });
-}
-
-// Writes text to path with POSIX calls, so every failure (a full disk, a
-// file size limit, a failing close on a network file system) has its errno.
-bool write_whole_file(const std::string& path, const std::string& text, std::string& why) {
-    const int fd = ::open(path.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
-    if (fd < 0) {
-        why = std::strerror(errno);
-        return false;
-    }
-    size_t done = 0;
-    while (done < text.size()) {
-        const ssize_t n = ::write(fd, text.data() + done, text.size() - done);
-        if (n < 0 && errno == EINTR) continue;
-        if (n <= 0) {
-            why = n < 0 ? std::strerror(errno) : "short write";
-            ::close(fd);
-            return false;
-        }
-        done += static_cast<size_t>(n);
-    }
-    if (::close(fd) != 0) {
-        why = std::strerror(errno);
-        return false;
-    }
-    return true;
 }
 
 aerostab_status api_end_analysis(aerostab_instance* inst) {
@@ -552,18 +596,9 @@ aerostab_status api_end_analysis(aerostab_instance* inst) {
         if (inst->log.frames.empty()) return fail(inst, AEROSTAB_ERR_STATE, "no frame was analysed; no log written");
         // Write beside the target and rename, so a failed write never leaves a log that looks complete.
         const std::string path = inst->values.at("log");
-        const std::string tmp = path + ".tmp-" + std::to_string(::getpid());
-        const std::string text = format_log(inst->log);
         std::string why;
-        if (!write_whole_file(tmp, text, why)) {
-            std::remove(tmp.c_str());
+        if (!aerostab_common::write_file_atomically(path, format_log(inst->log), why))
             return fail(inst, AEROSTAB_ERR_IO, "cannot write log " + path + ": " + why);
-        }
-        if (std::rename(tmp.c_str(), path.c_str()) != 0) {
-            const std::string why = std::strerror(errno);
-            std::remove(tmp.c_str());
-            return fail(inst, AEROSTAB_ERR_IO, "cannot write log " + path + ": " + why);
-        }
         return AEROSTAB_OK;
     });
 }
@@ -586,6 +621,9 @@ aerostab_status api_begin_render(aerostab_instance* inst, const aerostab_stream_
         } catch (const LogError& e) {
             return fail(inst, AEROSTAB_ERR_LOG, path + ": " + e.what());
         }
+        // The frei0r filter wrote its counting in a comment before the log had `times`.
+        if (log.times == LogTimes::Unknown && text.str().find("\n# frei0r-timing counted\n") != std::string::npos)
+            log.times = LogTimes::Counted;
         if (log.width != info->width || log.height != info->height)
             return fail(inst, AEROSTAB_ERR_LOG,
                         path + " was made for " + std::to_string(log.width) + "x" + std::to_string(log.height) +
@@ -626,9 +664,35 @@ aerostab_status api_begin_render(aerostab_instance* inst, const aerostab_stream_
         inst->have_log = true;
         inst->info = si;
         set_planes(inst);
+        const FingerprintGrid& g = inst->log.fingerprints;
+        inst->check_fingerprints = g == FingerprintGrid{plugin::kFingerprintCols, plugin::kFingerprintRows,
+                                                        plugin::fingerprint_source(!inst->planes.empty())};
+        inst->frame_matched = false;
+        inst->stale_error.clear();
+        inst->frame_times.reset();
         inst->state = aerostab_instance::State::Rendering;
         return AEROSTAB_OK;
     });
+}
+
+// The stale-log check of a frame in the log (see render_frame in the header).
+aerostab_status check_fingerprint(aerostab_instance* inst, const aerostab_frame* in) {
+    if (!inst->check_fingerprints) return AEROSTAB_OK;
+    if (!inst->stale_error.empty()) return fail(inst, AEROSTAB_ERR_WRONG_FRAME, inst->stale_error);
+    const auto& logged = inst->log.frames[static_cast<size_t>(in->index)].fingerprint;
+    const double d = plugin::fingerprint_distance(fingerprint_of(inst, in), logged);
+    if (d <= plugin::kFingerprintTolerance) {
+        inst->frame_matched = true;
+        return AEROSTAB_OK;
+    }
+    const std::string why = "the frame at time " + plugin::number_text(in->timestamp) + " does not look like frame " +
+                            std::to_string(in->index) + " analysed in pass 1 (difference " +
+                            plugin::number_text(std::round(d * 10) / 10) + " levels)";
+    if (inst->frame_matched) return fail(inst, AEROSTAB_ERR_WRONG_FRAME, why);
+    // The first frame decides for the pass: a log from another clip must not
+    // stabilize the frames that happen to look alike.
+    inst->stale_error = why + ": the log is from another clip, or the clip's start changed; run pass 1 again";
+    return fail(inst, AEROSTAB_ERR_WRONG_FRAME, inst->stale_error);
 }
 
 aerostab_status api_render_frame(aerostab_instance* inst, const aerostab_frame* in, aerostab_frame* out) {
@@ -651,15 +715,22 @@ aerostab_status api_render_frame(aerostab_instance* inst, const aerostab_frame* 
             src = wrap(in);
             dst = wrap(out);
         }
-        if (in->index < 0 || in->index >= inst->compensator->frame_count()) {
-            // never garbage: the frame passes through unchanged
+        // never garbage: a frame that cannot be rendered passes through unchanged
+        const auto pass_through = [&] {
             if (planar)
                 for (size_t i = 0; i < src_planes.size(); ++i) src_planes[i].copyTo(dst_planes[i]);
             else
                 src.copyTo(dst);
+        };
+        if (in->index < 0 || in->index >= inst->compensator->frame_count()) {
+            pass_through();
             return fail(inst, AEROSTAB_ERR_LOG,
                         "frame " + std::to_string(in->index) + " is not in the log (" +
                             std::to_string(inst->compensator->frame_count()) + " frames); passed through unchanged");
+        }
+        if (aerostab_status s = check_fingerprint(inst, in)) {
+            pass_through();
+            return s;
         }
         const auto warp_start = std::chrono::steady_clock::now();
         if (planar)
@@ -774,6 +845,43 @@ int32_t api_supports_pixfmt(int32_t pixfmt) {
     return pixel_layout(pixfmt, p) ? 1 : 0;
 }
 
+aerostab_status api_set_host_flags(aerostab_instance* inst, uint32_t flags) {
+    return guarded(inst, [&] {
+        if (flags & ~AEROSTAB_HOST_SIZED_STRUCTS)
+            return fail(inst, AEROSTAB_ERR_BAD_VALUE, "unknown host flags " + std::to_string(flags));
+        if (inst->state != aerostab_instance::State::Idle)
+            return fail(inst, AEROSTAB_ERR_STATE, "set_host_flags during a pass");
+        inst->sized_structs = (flags & AEROSTAB_HOST_SIZED_STRUCTS) != 0;
+        return AEROSTAB_OK;
+    });
+}
+
+aerostab_status api_find_frame(aerostab_instance* inst, double time, int64_t* index) {
+    return guarded(inst, [&] {
+        if (!index) return fail(inst, AEROSTAB_ERR_INVALID_ARGUMENT, "NULL index");
+        if (inst->state != aerostab_instance::State::Rendering)
+            return fail(inst, AEROSTAB_ERR_STATE, "find_frame outside begin_render/end_render");
+        if (!inst->frame_times) inst->frame_times = std::make_unique<plugin::FrameTimes>(inst->log, inst->values.at("log"));
+        const plugin::FrameTimes& t = *inst->frame_times;
+        if (!t.error().empty()) return fail(inst, AEROSTAB_ERR_LOG, t.error());
+        std::string why;
+        return t.find(time, *index, why) ? AEROSTAB_OK : fail(inst, AEROSTAB_ERR_INVALID_ARGUMENT, why);
+    });
+}
+
+aerostab_status api_add_log_comment(aerostab_instance* inst, const char* text) {
+    return guarded(inst, [&] {
+        if (!text) return fail(inst, AEROSTAB_ERR_INVALID_ARGUMENT, "NULL comment");
+        if (inst->state != aerostab_instance::State::Analyzing)
+            return fail(inst, AEROSTAB_ERR_STATE, "add_log_comment outside begin_analysis/end_analysis");
+        const std::string line = text;
+        if (line.find_first_of("\r\n") != std::string::npos)
+            return fail(inst, AEROSTAB_ERR_BAD_VALUE, "a log comment is one line (no CR or LF)");
+        inst->log.comments.push_back(line);
+        return AEROSTAB_OK;
+    });
+}
+
 const char* api_last_error(const aerostab_instance* inst) {
     if (inst && live(inst)) return inst->error.c_str();
     return g_error.c_str();
@@ -783,7 +891,8 @@ const aerostab_api kApi = {
     AEROSTAB_ABI_VERSION, sizeof(aerostab_api), api_version_string, api_create,       api_destroy,
     api_param_count,      api_param_info,       api_set_param,      api_get_param,    api_begin_analysis,
     api_analyze_frame,    api_end_analysis,     api_begin_render,   api_render_frame, api_end_render,
-    api_last_error,       api_get_objects,      api_supports_pixfmt,
+    api_last_error,       api_get_objects,      api_supports_pixfmt, api_set_host_flags, api_find_frame,
+    api_add_log_comment,
 };
 
 }  // namespace

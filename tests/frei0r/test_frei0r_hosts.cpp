@@ -257,7 +257,7 @@ TEST(Frei0r, FfmpegTwoPass) {
     const Proc p1 = RUN_OK(d, "pass1", ffmpeg_pass1(kClip, log));
     EXPECT_NE(p1.out.find("pass 1 wrote " + log + ": 90 frames"), std::string::npos) << p1.out;
     EXPECT_EQ(log_frames(log), kFrames);
-    EXPECT_NE(slurp(log).find("# frei0r-timing host"), std::string::npos) << "ffmpeg keeps times at width 320";
+    EXPECT_NE(slurp(log).find("\ntimes host\n"), std::string::npos) << "ffmpeg keeps times at width 320";
     RUN_OK(d, "pass2", ffmpeg_pass2(kClip, log, out));
     EXPECT_EQ(frame_count(out, d), kFrames);
     expect_matches_aerohost("ffmpeg", shake(out, kStill, d), "clip.aerohost.shake", "clip.input.shake");
@@ -269,7 +269,7 @@ TEST(Frei0r, FfmpegWithoutFrameTimes) {
     const std::string d = work_dir(), log = d + "/odd.log", out = d + "/odd.mp4";
     RUN_OK(d, "pass1", ffmpeg_pass1(kOdd, log));
     EXPECT_EQ(log_frames(log), kOddFrames);
-    EXPECT_NE(slurp(log).find("# frei0r-timing counted"), std::string::npos) << "expected ffmpeg to drop times here";
+    EXPECT_NE(slurp(log).find("\ntimes counted\n"), std::string::npos) << "expected ffmpeg to drop times here";
     RUN_OK(d, "pass2", ffmpeg_pass2(kOdd, log, out));
     EXPECT_EQ(frame_count(out, d), kOddFrames);
     expect_matches_aerohost("ffmpeg (no frame times)", shake(out, kStill, d), "odd.aerohost.shake",

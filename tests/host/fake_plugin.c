@@ -288,7 +288,7 @@ static aerostab_status fake_render_frame(aerostab_instance *inst, const aerostab
                 const int top = ((i ? 256 : full ? 255 : 251) << shift), max = (256 << shift) - 1;
                 for (y = 0; y < h; ++y) {
                     const uint8_t *s = in->planes[i] + (size_t)y * (size_t)in->plane_stride[i];
-                    uint8_t *d = out->planes[i] + (size_t)y * (size_t)out->plane_stride[i];
+                    uint8_t *d = (uint8_t *)out->planes[i] + (size_t)y * (size_t)out->plane_stride[i];
                     if (!inst->invert) {
                         memcpy(d, s, (size_t)w * (size_t)bytes);
                     } else if (bytes == 1) {
@@ -315,7 +315,7 @@ static aerostab_status fake_render_frame(aerostab_instance *inst, const aerostab
     inst->rendered++;
     for (y = 0; y < in->height; ++y) {
         const uint8_t *s = in->data + (size_t)y * (size_t)in->stride;
-        uint8_t *d = out->data + (size_t)y * (size_t)out->stride;
+        uint8_t *d = (uint8_t *)out->data + (size_t)y * (size_t)out->stride;
         if (inst->invert)
             for (x = 0; x < in->width * 3; ++x) d[x] = (uint8_t)(255 - s[x]);
         else
@@ -344,6 +344,7 @@ static const aerostab_api g_api = {
     fake_last_error,
     NULL, /* get_objects: this plugin detects nothing (hosts must cope with a NULL optional member) */
     fake_supports_pixfmt,
+    NULL, NULL, NULL, /* set_host_flags, find_frame, add_log_comment: not faked (optional members) */
 };
 
 __attribute__((visibility("default"))) const aerostab_api *aerostab_get_api(uint32_t host_abi_version) {
