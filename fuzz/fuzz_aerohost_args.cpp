@@ -1,6 +1,6 @@
 // fuzz_aerohost_args — aerohost's command line (host/src/arguments.cpp
 // parse_args: "-p name=value", "--name=value", --crf, --pass, ...), then each
-// parsed name=value through the plugin's set_value, as aerohost hands them on.
+// parsed name=value through the plugin's parameter registry (set_param), as aerohost hands them on.
 // Links aerohost's argument-parsing part (library aerohost_arguments) alone.
 // Input: the arguments, separated by NUL bytes.
 // Contract: parse_args returns options or throws Failure with code 2 (a usage

@@ -27,7 +27,7 @@ std::map<std::string, std::string> as_map(const std::vector<std::pair<std::strin
     return {kv.begin(), kv.end()};
 }
 
-const aerostab_stream_info kInfo{160, 120, AEROSTAB_PIX_BGR24, 25, 1, 6, 0, 0};
+const aerostab_stream_info kInfo{160, 120, AEROSTAB_PIX_BGR24, 25, 1, 6, 0, 0, 0, 0};
 
 // Pass 1 over six views of a random texture into `log`, with `params` set.
 void analyse_small_clip(const aerostab_api* api, const std::string& log,
@@ -41,7 +41,7 @@ void analyse_small_clip(const aerostab_api* api, const std::string& log,
     cv::GaussianBlur(world, world, cv::Size(0, 0), 1.5);
     for (int k = 0; k < kInfo.frame_count; ++k) {
         cv::Mat f = world(cv::Rect(k * 2, k, 160, 120)).clone();
-        aerostab_frame d{f.cols, f.rows, static_cast<int32_t>(f.step), AEROSTAB_PIX_BGR24, f.data, k, k / 25.0, {}, {}};
+        aerostab_frame d{f.cols, f.rows, static_cast<int32_t>(f.step), AEROSTAB_PIX_BGR24, f.data, k, k / 25.0, {}, {}, 0};
         ASSERT_EQ(api->analyze_frame(inst, &d), AEROSTAB_OK) << api->last_error(inst);
     }
     ASSERT_EQ(api->end_analysis(inst), AEROSTAB_OK) << api->last_error(inst);

@@ -18,6 +18,7 @@ aerostab_stream_info stream_info(const media::VideoReader& reader, int64_t frame
         si.fps_den = vi.frame_rate.den;
     }
     si.frame_count = frames;
+    si.struct_size = sizeof si;
     // AVColorRange 2 = JPEG (full); AVChromaLocation 1..6 = left, center, topleft,
     // top, bottomleft, bottom (the ABI's order, from 0); unspecified = left, the
     // MPEG-2/H.264/HEVC default (MJPEG's decoder says "center" itself).
@@ -34,8 +35,7 @@ aerostab_frame make_frame(media::Frame& f, int64_t first_pts, const media::Video
     af.pixfmt = abi_format(f.format);
     if (media::is_planar(f.format)) {
         for (int i = 0; i < 3; ++i) {
-            // The plugin only reads the input; the ABI's pointers are not const.
-            af.planes[i] = const_cast<uint8_t*>(f.planes[i]);
+            af.planes[i] = f.planes[i];
             af.plane_stride[i] = f.plane_stride[i];
         }
     } else {
@@ -44,6 +44,7 @@ aerostab_frame make_frame(media::Frame& f, int64_t first_pts, const media::Video
     }
     af.index = f.index;
     af.timestamp = double(f.pts - first_pts) * vi.time_base.value();  // seconds from the first frame
+    af.struct_size = sizeof af;
     return af;
 }
 

@@ -21,6 +21,7 @@ const char* status_name(aerostab_status s) {
     case AEROSTAB_ERR_IO: return "IO";
     case AEROSTAB_ERR_LOG: return "LOG";
     case AEROSTAB_ERR_INTERNAL: return "INTERNAL";
+    case AEROSTAB_ERR_WRONG_FRAME: return "WRONG_FRAME";
     }
     return "unknown status";
 }
@@ -93,6 +94,7 @@ bool Plugin::has_param(const std::string& name) const {
 Instance::Instance(const Plugin& plugin) : api_(plugin.api()) {
     inst_ = api_.create();
     if (!inst_) runtime_error("plugin '" + plugin.path() + "' could not create an instance: " + error_text(nullptr));
+    if (AEROSTAB_API_HAS(&api_, set_host_flags)) api_.set_host_flags(inst_, AEROSTAB_HOST_SIZED_STRUCTS);  // our structs carry struct_size
 }
 
 std::string Instance::error_text(const aerostab_instance* i) const {
