@@ -13,7 +13,6 @@ add_library(aerostab_eval STATIC
   src/flow_refine.cpp
   src/frame_motion.cpp
   src/homography_fit.cpp
-  src/hungarian.cpp
   src/liu.cpp
   src/lowpass.cpp
   src/mot.cpp
@@ -33,6 +32,8 @@ target_include_directories(aerostab_eval PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/incl
 target_include_directories(aerostab_eval SYSTEM PUBLIC ${OpenCV_INCLUDE_DIRS})
 target_link_libraries(aerostab_eval PUBLIC
   opencv_core opencv_imgproc opencv_features2d opencv_calib3d opencv_video)
+# core's Hungarian assignment and box IoU (detection.cpp): one of each in the project.
+target_link_libraries(aerostab_eval PRIVATE aerostab_core)
 target_compile_features(aerostab_eval PUBLIC cxx_std_17)
 
 if(TARGET aerostab_media)

@@ -1,6 +1,7 @@
 #include "aeroeval/detection.hpp"
 
-#include "aeroeval/hungarian.hpp"
+#include "aerostab/assignment.hpp"
+#include "aerostab/kalman_tracker.hpp"  // box_iou
 
 #include <algorithm>
 #include <cmath>
@@ -39,21 +40,27 @@ std::vector<std::vector<double>> distances(const std::vector<const MotRow*>& a, 
     const double max_d = 1.0 - tau;
     for (size_t i = 0; i < a.size(); ++i)
         for (size_t j = 0; j < b.size(); ++j) {
-            const double dist = 1.0 - boxIou(a[i]->box, b[j]->box);
+            const double dist = 1.0 - aerostab::box_iou(a[i]->box, b[j]->box);
             if (dist <= max_d) d[i][j] = dist;
         }
     return d;
 }
 
-}  // namespace
-
-double boxIou(const cv::Rect2d& a, const cv::Rect2d& b) {
-    const double ix = std::max(0.0, std::min(a.x + a.width, b.x + b.width) - std::max(a.x, b.x));
-    const double iy = std::max(0.0, std::min(a.y + a.height, b.y + b.height) - std::max(a.y, b.y));
-    const double inter = ix * iy;
-    const double uni = a.width * a.height + b.width * b.height - inter;
-    return uni > 0 ? inter / uni : 0.0;
+// The (row, column) pairs, by row, of core's minimum-cost assignment of a
+// matrix whose non-finite entries forbid the pair.
+std::vector<std::pair<int, int>> minCostAssignment(const std::vector<std::vector<double>>& cost) {
+    const int rows = int(cost.size()), cols = rows ? int(cost[0].size()) : 0;
+    std::vector<double> flat;
+    flat.reserve(size_t(rows) * size_t(cols));
+    for (const auto& r : cost) flat.insert(flat.end(), r.begin(), r.end());
+    const std::vector<int> col_of = aerostab::solve_assignment(flat, rows, cols);
+    std::vector<std::pair<int, int>> out;
+    for (int i = 0; i < rows; ++i)
+        if (col_of[size_t(i)] >= 0) out.emplace_back(i, col_of[size_t(i)]);
+    return out;
 }
+
+}  // namespace
 
 DetectionSummary evaluateDetections(const std::vector<MotRow>& gt, const std::vector<MotRow>& tracks, int frames,
                                     double tau) {
@@ -209,7 +216,7 @@ FalseTrackSummary countFalseTracks(const std::vector<MotRow>& gt, const std::vec
         Count& c = per_id[t.id];
         ++c.frames;
         bool matched = false;
-        for (const MotRow* q : g[size_t(t.frame)]) matched = matched || boxIou(t.box, q->box) >= iou;
+        for (const MotRow* q : g[size_t(t.frame)]) matched = matched || aerostab::box_iou(t.box, q->box) >= iou;
         if (!matched) ++c.unmatched;
         if (structure && t.box.area() > 0) {
             double best = 0;

@@ -15,7 +15,8 @@ add_executable(eval_tests
   test_metrics.cpp
   test_world3d.cpp
 )
-target_link_libraries(eval_tests PRIVATE aerostab_eval opencv_imgcodecs GTest::gtest_main)
+# aerostab_core: the Hungarian assignment and box IoU that the scores use.
+target_link_libraries(eval_tests PRIVATE aerostab_eval aerostab_core opencv_imgcodecs GTest::gtest_main)
 target_compile_definitions(eval_tests PRIVATE AEROSTAB_SAMPLES_DIR="${_aeroeval_samples}")
 gtest_discover_tests(eval_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS eval)
 

@@ -1,10 +1,13 @@
-// Detection and tracking scores: the Hungarian solver, a hand-worked
+// Detection and tracking scores: the Hungarian solver (core's, as the
+// scores use it: NaN forbids a pair), a hand-worked
 // fixture, and a fixture whose MOTA/MOTP/IDF1 were computed once with
 // py-motmetrics 1.4.0 (numpy 1.26, pandas, scipy; the numbers are kept here,
 // no Python at test time).
 #include "aeroeval/detection.hpp"
-#include "aeroeval/hungarian.hpp"
 #include "aeroeval/mot.hpp"
+
+#include "aerostab/assignment.hpp"
+#include "aerostab/kalman_tracker.hpp"  // box_iou
 
 #include <gtest/gtest.h>
 
@@ -50,7 +53,7 @@ std::pair<int, double> bruteForce(const std::vector<std::vector<double>>& c) {
 
 }  // namespace
 
-TEST(Hungarian, MatchesBruteForceOnRandomMatrices) {
+TEST(Hungarian, CoreAssignmentMatchesBruteForceOnRandomMatrices) {
     unsigned s = 7;
     auto rnd = [&] {
         s = s * 1103515245u + 12345u;
@@ -62,10 +65,17 @@ TEST(Hungarian, MatchesBruteForceOnRandomMatrices) {
         std::vector<std::vector<double>> c(r, std::vector<double>(k));
         for (auto& row : c)
             for (double& v : row) v = rnd() < 0.35 ? nan : rnd();
-        const auto pairs = minCostAssignment(c);
+        std::vector<double> flat;
+        for (const auto& row : c) flat.insert(flat.end(), row.begin(), row.end());
+        const std::vector<int> col_of = aerostab::solve_assignment(flat, r, k);
+        ASSERT_EQ(int(col_of.size()), r);
+        std::vector<std::pair<int, int>> pairs;
+        for (int i = 0; i < r; ++i)
+            if (col_of[i] >= 0) pairs.emplace_back(i, col_of[i]);
         double cost = 0;
         std::vector<char> ru(r, 0), cu(k, 0);
         for (auto [i, j] : pairs) {
+            ASSERT_LT(j, k);
             ASSERT_TRUE(std::isfinite(c[i][j]));
             ASSERT_FALSE(ru[i] || cu[j]);
             ru[i] = cu[j] = 1;
@@ -78,10 +88,10 @@ TEST(Hungarian, MatchesBruteForceOnRandomMatrices) {
 }
 
 TEST(Detection, BoxIou) {
-    EXPECT_DOUBLE_EQ(boxIou({0, 0, 10, 10}, {0, 0, 10, 10}), 1.0);
-    EXPECT_DOUBLE_EQ(boxIou({0, 0, 10, 10}, {1, 0, 10, 10}), 90.0 / 110.0);
-    EXPECT_DOUBLE_EQ(boxIou({0, 0, 10, 10}, {10, 0, 10, 10}), 0.0);
-    EXPECT_DOUBLE_EQ(boxIou({20, 0, 10, 10}, {20, 5, 10, 10}), 50.0 / 150.0);
+    EXPECT_DOUBLE_EQ(aerostab::box_iou({0, 0, 10, 10}, {0, 0, 10, 10}), 1.0);
+    EXPECT_DOUBLE_EQ(aerostab::box_iou({0, 0, 10, 10}, {1, 0, 10, 10}), 90.0 / 110.0);
+    EXPECT_DOUBLE_EQ(aerostab::box_iou({0, 0, 10, 10}, {10, 0, 10, 10}), 0.0);
+    EXPECT_DOUBLE_EQ(aerostab::box_iou({20, 0, 10, 10}, {20, 5, 10, 10}), 50.0 / 150.0);
 }
 
 // Worked by hand (see the comments): 3 frames, objects A (id 1, frames 1-3)

@@ -1,13 +1,14 @@
 // detection.hpp — detection and tracking scores against MOTChallenge ground truth.
 //
 // Boxes are (left, top, width, height) in any consistent pixel coordinates;
-// IoU is the continuous box IoU (py-motmetrics' boxiou). A pair may match iff
+// IoU is the continuous box IoU (py-motmetrics' boxiou; core's
+// aerostab::box_iou computes it for the tracker and here). A pair may match iff
 // 1 - IoU <= 1 - tau (tau = the IoU threshold, 0.2 by default for objects of a
 // few pixels; 0.5 is the usual figure for large ones).
 //
 // Ground truth rows with consider = 0 are "ignore" boxes: first the
-// considered boxes are matched with the detections (one-to-one, Hungarian,
-// minimum total 1 - IoU); then detections left unmatched that match an
+// considered boxes are matched with the detections (one-to-one, Hungarian:
+// core's aerostab::solve_assignment, minimum total 1 - IoU); then detections left unmatched that match an
 // ignore box (again one-to-one at tau) are dropped from every count: missing
 // an ignore box is no miss, reporting it is no false alarm.
 //
@@ -33,8 +34,6 @@
 #include <vector>
 
 namespace aeroeval {
-
-double boxIou(const cv::Rect2d& a, const cv::Rect2d& b);
 
 struct FrameDetection {
     int frame = 0;  // 1-based
