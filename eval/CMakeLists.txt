@@ -16,6 +16,7 @@ add_library(aerostab_eval STATIC
   src/liu.cpp
   src/lowpass.cpp
   src/mot.cpp
+  src/mover_looks.cpp
   src/movers.cpp
   src/path_csv.cpp
   src/picture_mask.cpp

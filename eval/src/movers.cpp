@@ -1,5 +1,6 @@
 #include "aeroeval/movers.hpp"
 
+#include "aeroeval/mover_looks.hpp"
 #include "aeroeval/rng.hpp"
 
 #include <algorithm>
@@ -10,30 +11,6 @@ namespace aeroeval {
 namespace {
 
 constexpr double kDeg = M_PI / 180.0;
-
-// Car colours (BGR) with rough real-world frequencies.
-struct Paint {
-    cv::Vec3f bgr;
-    double weight;
-};
-const Paint kCarPaints[] = {
-    {{235, 235, 232}, 0.27}, {{28, 28, 30}, 0.20},   {{170, 168, 165}, 0.16}, {{105, 104, 102}, 0.12},
-    {{40, 40, 170}, 0.08},   {{150, 80, 30}, 0.08},  {{60, 70, 40}, 0.03},    {{40, 150, 200}, 0.03},
-    {{90, 40, 30}, 0.03},
-};
-const cv::Vec3f kClothes[] = {
-    {40, 40, 180}, {170, 90, 40}, {230, 230, 230}, {30, 30, 30}, {40, 190, 220}, {60, 140, 60}, {120, 120, 120},
-    {150, 60, 140},
-};
-
-cv::Vec3f pickPaint(Rng& rng) {
-    double u = rng.uniform(), acc = 0;
-    for (const Paint& p : kCarPaints) {
-        acc += p.weight;
-        if (u <= acc) return p.bgr;
-    }
-    return kCarPaints[0].bgr;
-}
 
 // A random point well inside the intended view of frame t (10% margin).
 cv::Point2d pointInView(const SynthPath& path, int t, Rng& rng, double margin = 0.1) {
@@ -90,76 +67,70 @@ double streetHeading(double street, Rng& rng) {
     return street + q * 90.0 * kDeg + rng.normal(0.0, 3.0) * kDeg;
 }
 
-}  // namespace
-
-ObjectScene planObjects(const MoverConfig& cfg, const SynthPath& path, uint64_t seed) {
-    if (cfg.vehicles < 0 || cfg.people < 0 || cfg.parked < 0)
-        throw std::invalid_argument("movers: object counts must be >= 0");
-    if (cfg.large < 0) throw std::invalid_argument("movers: object counts must be >= 0");
-    if (cfg.vehicles + cfg.people + cfg.parked + cfg.large > 10000) throw std::invalid_argument("movers: too many objects");
-    ObjectScene sc;
-    const int n = path.frames();
-    sc.frames = n;
-    sc.s0 = path.s0;
-    if (n == 0) return sc;
-    Rng rng(mixSeed(seed, 7001));
-    // Streets within 15 degrees of the frame axes, so vehicle boxes stay close to
-    // their 15-25 px length (a 45-degree car has a square box).
-    const double street = rng.uniform(-15.0, 15.0) * kDeg;
-    const double sun = rng.uniform(0.0, 360.0) * kDeg;
-    sc.shadow = 0.22 * cv::Point2d(std::cos(sun), std::sin(sun));
-    const double s0 = path.s0;
-
+// What the planning steps share; one random stream, drawn in a fixed order.
+struct Planner {
+    const MoverConfig& cfg;
+    const SynthPath& path;
+    ObjectScene& sc;
+    Rng rng;
+    int n = 0;
+    double s0 = 1, street = 0;
     int next_id = 1;
-    auto makeMovers = [&](int count, ObjectKind kind) {
-        const bool veh = kind == ObjectKind::Vehicle;
-        const int paired = int(std::floor(count * cfg.cross_share / 2.0)) * 2;
-        MotionPlan partner;
-        for (int i = 0; i < count; ++i) {
-            SceneObject o;
-            o.id = next_id++;
-            o.kind = kind;
-            MotionPlan m;
-            const bool in_pair = i < paired;
-            const bool second = in_pair && (i % 2 == 1);
-            m.speed = veh ? rng.uniform(cfg.vehicle_speed_lo, cfg.vehicle_speed_hi)
-                          : rng.uniform(cfg.person_speed_lo, cfg.person_speed_hi);
-            const double u_stop = rng.uniform(), u_curve = rng.uniform();
-            const double curv = rng.uniform(veh ? 1.0 / 600 : 1.0 / 200, veh ? 1.0 / 150 : 1.0 / 40) *
-                                (rng.uniform() < 0.5 ? -1.0 : 1.0);
-            const double t_lo = rng.uniform(), dt = rng.uniform(8.0, 30.0) * (rng.uniform() < 0.5 ? -1 : 1);
-            const double turn = (rng.uniform() < 0.5 ? 90.0 : -90.0) * kDeg + rng.normal(0.0, veh ? 4.0 : 15.0) * kDeg;
-            const int stop_len = int(rng.uniform(40.0, 100.0));
-            if (second) {
-                m.p = partner.p;
-                m.anchor = std::clamp(int(std::lround(partner.anchor + dt)), 0, n - 1);
-                m.heading = partner.heading + turn;
-            } else {
-                m.stops = !in_pair && u_stop < cfg.stop_share;
-                m.stop_len = stop_len;
-                // Stoppers stop in the first half, so that they are seen driving off.
-                m.anchor = std::clamp(int(m.stops ? (0.1 + 0.4 * t_lo) * n : (0.2 + 0.6 * t_lo) * n), 0, n - 1);
-                m.p = pointInView(path, m.anchor, rng, 0.15);
-                m.heading = veh ? streetHeading(street, rng) : rng.uniform(0.0, 360.0) * kDeg;
-                if (!in_pair && u_curve < cfg.curve_share) m.curvature = curv;
-                partner = m;
-            }
-            integrate(m, n, s0, o);
-            if (veh) {
-                const double len = rng.uniform(cfg.vehicle_len_lo, cfg.vehicle_len_hi);
-                o.length = len / s0;
-                o.width = len * rng.uniform(0.40, 0.47) / s0;
-                o.colour = pickPaint(rng);
-            } else {
-                const double d = rng.uniform(cfg.person_size_lo, cfg.person_size_hi);
-                o.width = d / s0;                              // across the walking direction
-                o.length = d * rng.uniform(0.6, 0.75) / s0;    // along it
-                o.colour = kClothes[int(rng.uniform() * 8.0) % 8];
-            }
-            sc.objects.push_back(std::move(o));
+
+    void planMovers(int count, ObjectKind kind);
+    void planLarge();
+    void planParked();
+};
+
+// Moving vehicles or people: some in crossing pairs, some stopping, some curving.
+void Planner::planMovers(int count, ObjectKind kind) {
+    const bool veh = kind == ObjectKind::Vehicle;
+    const int paired = int(std::floor(count * cfg.cross_share / 2.0)) * 2;
+    MotionPlan partner;
+    for (int i = 0; i < count; ++i) {
+        SceneObject o;
+        o.id = next_id++;
+        o.kind = kind;
+        MotionPlan m;
+        const bool in_pair = i < paired;
+        const bool second = in_pair && (i % 2 == 1);
+        m.speed = veh ? rng.uniform(cfg.vehicle_speed_lo, cfg.vehicle_speed_hi)
+                      : rng.uniform(cfg.person_speed_lo, cfg.person_speed_hi);
+        const double u_stop = rng.uniform(), u_curve = rng.uniform();
+        const double curv = rng.uniform(veh ? 1.0 / 600 : 1.0 / 200, veh ? 1.0 / 150 : 1.0 / 40) *
+                            (rng.uniform() < 0.5 ? -1.0 : 1.0);
+        const double t_lo = rng.uniform(), dt = rng.uniform(8.0, 30.0) * (rng.uniform() < 0.5 ? -1 : 1);
+        const double turn = (rng.uniform() < 0.5 ? 90.0 : -90.0) * kDeg + rng.normal(0.0, veh ? 4.0 : 15.0) * kDeg;
+        const int stop_len = int(rng.uniform(40.0, 100.0));
+        if (second) {
+            m.p = partner.p;
+            m.anchor = std::clamp(int(std::lround(partner.anchor + dt)), 0, n - 1);
+            m.heading = partner.heading + turn;
+        } else {
+            m.stops = !in_pair && u_stop < cfg.stop_share;
+            m.stop_len = stop_len;
+            // Stoppers stop in the first half, so that they are seen driving off.
+            m.anchor = std::clamp(int(m.stops ? (0.1 + 0.4 * t_lo) * n : (0.2 + 0.6 * t_lo) * n), 0, n - 1);
+            m.p = pointInView(path, m.anchor, rng, 0.15);
+            m.heading = veh ? streetHeading(street, rng) : rng.uniform(0.0, 360.0) * kDeg;
+            if (!in_pair && u_curve < cfg.curve_share) m.curvature = curv;
+            partner = m;
         }
-    };
-    makeMovers(cfg.vehicles, ObjectKind::Vehicle);
+        integrate(m, n, s0, o);
+        if (veh) {
+            carBody(o, cfg.vehicle_len_lo, cfg.vehicle_len_hi, s0, rng);
+        } else {
+            const double d = rng.uniform(cfg.person_size_lo, cfg.person_size_hi);
+            o.width = d / s0;                              // across the walking direction
+            o.length = d * rng.uniform(0.6, 0.75) / s0;    // along it
+            o.colour = clothesColour(rng);
+        }
+        sc.objects.push_back(std::move(o));
+    }
+}
+
+// Large vehicles (lorries, buses) through the middle of the view.
+void Planner::planLarge() {
     for (int i = 0; i < cfg.large; ++i) {
         SceneObject o;
         o.id = next_id++;
@@ -173,21 +144,20 @@ ObjectScene planObjects(const MoverConfig& cfg, const SynthPath& path, uint64_t 
         const double len = rng.uniform(cfg.large_len_lo, cfg.large_len_hi);
         o.length = len / s0;
         o.width = 0.3 * len / s0;
-        o.colour = pickPaint(rng);
+        o.colour = carPaint(rng);
         sc.objects.push_back(std::move(o));
     }
-    makeMovers(cfg.people, ObjectKind::Person);
+}
 
+// Parked vehicles, apart from each other.
+void Planner::planParked() {
     std::vector<cv::Point2d> placed;
     for (int i = 0; i < cfg.parked; ++i) {
         SceneObject o;
         o.id = next_id++;
         o.kind = ObjectKind::Vehicle;
         o.parked = true;
-        const double len = rng.uniform(cfg.vehicle_len_lo, cfg.vehicle_len_hi);
-        o.length = len / s0;
-        o.width = len * rng.uniform(0.40, 0.47) / s0;
-        o.colour = pickPaint(rng);
+        carBody(o, cfg.vehicle_len_lo, cfg.vehicle_len_hi, s0, rng);
         cv::Point2d p;
         for (int tries = 0; tries < 50; ++tries) {
             p = pointInView(path, std::clamp(int(rng.uniform() * n), 0, n - 1), rng, 0.08);
@@ -202,6 +172,34 @@ ObjectScene planObjects(const MoverConfig& cfg, const SynthPath& path, uint64_t 
         o.speed.assign(n, 0.0);
         sc.objects.push_back(std::move(o));
     }
+}
+
+}  // namespace
+
+ObjectScene planObjects(const MoverConfig& cfg, const SynthPath& path, uint64_t seed) {
+    if (cfg.vehicles < 0 || cfg.people < 0 || cfg.parked < 0)
+        throw std::invalid_argument("movers: object counts must be >= 0");
+    if (cfg.large < 0) throw std::invalid_argument("movers: object counts must be >= 0");
+    if (cfg.vehicles + cfg.people + cfg.parked + cfg.large > 10000) throw std::invalid_argument("movers: too many objects");
+    ObjectScene sc;
+    const int n = path.frames();
+    sc.frames = n;
+    sc.s0 = path.s0;
+    if (n == 0) return sc;
+    Planner P{cfg, path, sc, Rng(mixSeed(seed, 7001))};
+    Rng& rng = P.rng;
+    // Streets within 15 degrees of the frame axes, so vehicle boxes stay close to
+    // their 15-25 px length (a 45-degree car has a square box).
+    const double street = rng.uniform(-15.0, 15.0) * kDeg;
+    const double sun = rng.uniform(0.0, 360.0) * kDeg;
+    sc.shadow = 0.22 * cv::Point2d(std::cos(sun), std::sin(sun));
+    P.n = n;
+    P.s0 = path.s0;
+    P.street = street;
+    P.planMovers(cfg.vehicles, ObjectKind::Vehicle);
+    P.planLarge();
+    P.planMovers(cfg.people, ObjectKind::Person);
+    P.planParked();
     return sc;
 }
 
