@@ -43,17 +43,32 @@ if(TARGET aerostab_media)
     cli/args.cpp
     cli/cmd_synth.cpp
     cli/cmd_synth3d.cpp
+    cli/synth_io.cpp
     cli/cmd_shake.cpp
     cli/cmd_metrics.cpp
     cli/cmd_compare.cpp
+    cli/compare/clip_run.cpp
+    cli/compare/clips.cpp
+    cli/compare/psnr_plot.cpp
+    cli/compare/report.cpp
+    cli/compare/shell.cpp
+    cli/compare/system_after.cpp
+    cli/compare/system_aerostab.cpp
+    cli/compare/system_deshake.cpp
+    cli/compare/system_opencv.cpp
+    cli/compare/system_original.cpp
+    cli/compare/system_runner.cpp
+    cli/compare/system_vidstab.cpp
     cli/cmd_videostab.cpp
+    cli/json.cpp
     cli/luma_reader.cpp
     cli/metrics_engine.cpp
+    cli/metrics_options.cpp
     cli/video_io.cpp
     cli/view_path_measure.cpp
   )
   target_include_directories(aeroeval PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/cli)
-  target_link_libraries(aeroeval PRIVATE aerostab_eval aerostab_media opencv_imgcodecs opencv_videostab)
+  target_link_libraries(aeroeval PRIVATE aerostab_eval aerostab_media aerostab_common opencv_imgcodecs opencv_videostab)
   find_package(Threads REQUIRED)
   target_link_libraries(aeroeval PRIVATE Threads::Threads)
 else()

@@ -75,6 +75,151 @@ std::string fmtNum(double v, const char* f = "%.3f") {
     return b;
 }
 
+// What the command line asks for.
+struct MetricsRequest {
+    std::string video;
+    std::optional<std::string> original, json_path;
+    MetricsOptions opt;
+};
+
+// The files it names, read before minutes of work.
+struct MetricsFiles {
+    std::optional<PathRecord> truth;
+    std::optional<std::vector<MotRow>> gt, tracks, structure;
+    std::optional<StillRegistrar> still;
+};
+
+// The figures.
+struct MetricsResult {
+    std::optional<VideoMetrics> ref;
+    VideoMetrics m;
+    std::optional<FalseTrackSummary> false_tracks;
+    std::optional<ShakeSummary> true_shake;
+};
+
+MetricsRequest parseRequest(const Args& a) {
+    if (a.positional().size() != 1) throw UsageError("expected exactly one VIDEO argument");
+    MetricsRequest q;
+    q.video = a.positional()[0];
+    q.original = a.get("--original");
+    MetricsOptions& opt = q.opt;
+    opt = parseMetricsOptions(a);
+    if (opt.sift.max_features < 0) throw UsageError("--sift-features must be >= 0");
+    opt.window = a.integer("--window", 0);
+    if (opt.window != 0 && (opt.window < 3 || opt.window > 100001)) throw UsageError("--window must be 3..100001");
+    opt.progress = a.flag("--progress");
+    const auto tracks_path = a.get("--tracks"), gt_file = a.get("--gt");
+    const std::string tracks_frame = a.str("--tracks-frame", "input");
+    if (tracks_frame != "input" && tracks_frame != "output") throw UsageError("--tracks-frame must be input or output");
+    opt.tracks_in_output = tracks_frame == "output";
+    if (opt.tracks_in_output && !q.original) throw UsageError("--tracks-frame output needs --original");
+    if (bool(tracks_path) != bool(gt_file)) throw UsageError("--tracks and --gt go together");
+    const auto structure_file = a.get("--structure");
+    if (structure_file && !gt_file) throw UsageError("--structure needs --tracks and --gt");
+    if (structure_file && opt.tracks_in_output) throw UsageError("--structure needs --tracks-frame input");
+    q.json_path = a.get("--json");
+    return q;
+}
+
+void readFiles(const Args& a, const MetricsRequest& q, MetricsFiles& in) {
+    if (auto p = a.get("--gt-path")) in.truth = readPathFile(*p);
+    if (auto s = a.get("--structure")) in.structure = readMotFile(*s, MotKind::GroundTruth);
+    if (auto g = a.get("--gt")) {
+        in.gt = readMotFile(*g, MotKind::GroundTruth);
+        in.tracks = readMotFile(*a.get("--tracks"), MotKind::Results);
+        const std::string origin = a.str("--tracks-origin", "1");
+        if (origin != "0" && origin != "1") throw UsageError("--tracks-origin must be 0 or 1");
+        if (origin == "0")
+            for (MotRow& r : *in.tracks) r.box.x += 1.0, r.box.y += 1.0;
+    }
+    if (auto im = a.get("--image")) {
+        StillRegOptions so;
+        so.frame_max_side = q.opt.shake_max_side;
+        in.still.emplace(readStill(*im), so);
+        if (in.still->stillKeypoints() < 20)
+            throw InputError("still image '" + *im + "' has too few features to register to");
+    }
+}
+
+// Cheap consistency checks before minutes of work, from the container's
+// frame counts when it states them (checked again on the decoded frames).
+void checkFrameCounts(const MetricsRequest& q, const MetricsFiles& in) {
+    const int64_t n = containerFrames(q.video);
+    if (q.original) {
+        const int64_t no = containerFrames(*q.original);
+        if (n > 0 && no > 0 && n != no)
+            throw InputError("mismatched frame counts: '" + q.video + "' has " + std::to_string(n) +
+                             " frames, its original '" + *q.original + "' " + std::to_string(no));
+    }
+    if (n > 0 && in.truth && int64_t(in.truth->truth.size()) != n)
+        throw InputError("mismatched frame counts: the ground-truth path has " +
+                         std::to_string(in.truth->truth.size()) + " frames, '" + q.video + "' " + std::to_string(n));
+    if (n > 0 && in.gt) {
+        for (const auto* rows : {&*in.gt, &*in.tracks})
+            for (const MotRow& r : *rows)
+                if (r.frame > n)
+                    throw InputError(std::string(rows == &*in.gt ? "ground truth" : "tracks") + ": frame " +
+                                     std::to_string(r.frame) + " is outside the sequence (1.." + std::to_string(n) +
+                                     ")");
+    }
+}
+
+MetricsResult measure(MetricsRequest& q, const MetricsFiles& in, bool shake) {
+    MetricsResult res;
+    MetricsOptions& opt = q.opt;
+    MetricsInputs rin;
+    rin.still = in.still ? &*in.still : nullptr;
+    rin.truth = in.truth ? &*in.truth : nullptr;
+    rin.shake = shake;
+    if (q.original) {
+        opt.label = "original";
+        res.ref = analyseVideo(*q.original, VideoRole::Reference, rin, opt);
+    }
+    MetricsInputs vin = rin;
+    vin.reference = res.ref ? &*res.ref : nullptr;
+    vin.gt = in.gt ? &*in.gt : nullptr;
+    vin.tracks = in.tracks ? &*in.tracks : nullptr;
+    opt.label = "video";
+    res.m = analyseVideo(q.video, res.ref ? VideoRole::Output : VideoRole::Standalone, vin, opt);
+    // Whole false tracks (needs the tracks in the original's frames, as the GT).
+    if (res.m.have_detection && !opt.tracks_in_output)
+        res.false_tracks = countFalseTracks(*in.gt, *in.tracks, in.structure ? &*in.structure : nullptr,
+                                            res.m.frames, opt.iou);
+    if (in.truth) res.true_shake = residualShake(in.truth->truth, res.m.size, res.m.lowpass);
+    return res;
+}
+
+void writeCsv(const std::string& path, const MetricsResult& res) {
+    const VideoMetrics& m = res.m;
+    const std::optional<VideoMetrics>& ref = res.ref;
+    std::ofstream f(path);
+    if (!f) throw InputError("cannot write per-frame CSV '" + path + "'");
+    f << "frame,psnr_db,psnr_picture_db,picture_share,geometric_mask,original_psnr_db,cropping,distortion,"
+         "shake_dev_x,shake_dev_y,det_gt,det_detections,det_tp,det_fp,det_fn\n";
+    char buf[512];
+    for (int k = 0; k < m.frames; ++k) {
+        auto opt_num = [](bool ok, double v) { return ok && std::isfinite(v) ? fmtNum(v, "%.4f") : std::string(); };
+        const bool pair = k + 1 < m.frames;
+        const bool scored = m.have_shake && m.shake.per_frame[k].scored;
+        std::string det = ",,,,";
+        if (m.have_detection) {
+            const FrameDetection& d = m.detection.per_frame[k];
+            det = std::to_string(d.gt) + "," + std::to_string(d.detections) + "," + std::to_string(d.tp) + "," +
+                  std::to_string(d.fp) + "," + std::to_string(d.fn);
+        }
+        std::snprintf(buf, sizeof buf, "%d,%s,%s,%.5f,%d,%s,%s,%s,%s,%s,%s\n", k + 1,
+                      opt_num(pair, pair ? m.psnr[k] : 0).c_str(), opt_num(pair, pair ? m.psnr_picture[k] : 0).c_str(),
+                      m.picture_share[k], int(m.geometric_mask[k]),
+                      opt_num(ref && pair, ref && pair ? ref->psnr[k] : 0).c_str(),
+                      opt_num(m.B[k].has_value(), m.B[k] ? croppingOf(*m.B[k]) : 0).c_str(),
+                      opt_num(m.B[k].has_value(), m.B[k] ? distortionOf(*m.B[k]) : 0).c_str(),
+                      opt_num(scored, scored ? m.shake.per_frame[k].centre_dev.x : 0).c_str(),
+                      opt_num(scored, scored ? m.shake.per_frame[k].centre_dev.y : 0).c_str(), det.c_str());
+        f << buf;
+    }
+    if (!f) throw InputError("cannot write per-frame CSV '" + path + "'");
+}
+
 void addMetricsJson(JsonObject& j, const std::string& p, const VideoMetrics& m) {
     j.add(p + "frames", m.frames);
     j.add(p + "itf_db", m.itf).add(p + "itf_picture_db", m.itf_picture);
@@ -96,176 +241,47 @@ void addMetricsJson(JsonObject& j, const std::string& p, const VideoMetrics& m) 
     }
 }
 
-}  // namespace
-
-int runMetrics(const std::vector<std::string>& argv) {
-    const Args a(argv,
-                 {"--original", "--image", "--gt-path", "--tracks", "--gt", "--structure", "--iou", "--sift-features", "--window", "--tracks-frame", "--tracks-origin",
-                  "--csv", "--json", "--threads"},
-                 {"--no-shake", "--progress", "--quiet"});
-    if (a.positional().size() != 1) throw UsageError("expected exactly one VIDEO argument");
-    const std::string video = a.positional()[0];
-    MetricsOptions opt;
-    opt.threads = a.integer("--threads", defaultThreads());
-    if (opt.threads < 1 || opt.threads > 256) throw UsageError("--threads must be 1..256");
-    opt.iou = a.num("--iou", 0.2);
-    if (!(opt.iou > 0.0 && opt.iou <= 1.0)) throw UsageError("--iou must be in (0, 1]");
-    opt.sift.max_features = a.integer("--sift-features", 1000);
-    if (opt.sift.max_features < 0) throw UsageError("--sift-features must be >= 0");
-    opt.window = a.integer("--window", 0);
-    if (opt.window != 0 && (opt.window < 3 || opt.window > 100001)) throw UsageError("--window must be 3..100001");
-    opt.progress = a.flag("--progress");
-    const auto tracks_path = a.get("--tracks"), gt_file = a.get("--gt");
-    const std::string tracks_frame = a.str("--tracks-frame", "input");
-    if (tracks_frame != "input" && tracks_frame != "output") throw UsageError("--tracks-frame must be input or output");
-    opt.tracks_in_output = tracks_frame == "output";
-    if (opt.tracks_in_output && !a.get("--original")) throw UsageError("--tracks-frame output needs --original");
-    if (bool(tracks_path) != bool(gt_file)) throw UsageError("--tracks and --gt go together");
-    const auto structure_file = a.get("--structure");
-    if (structure_file && !gt_file) throw UsageError("--structure needs --tracks and --gt");
-    if (structure_file && opt.tracks_in_output) throw UsageError("--structure needs --tracks-frame input");
-    const auto json_path = a.get("--json");
-    const bool json_stdout = json_path && *json_path == "-";
-    FILE* human = json_stdout ? stderr : stdout;
-
-    // Inputs first, so that a broken ground-truth file fails before minutes of work.
-    std::optional<PathRecord> truth;
-    if (auto p = a.get("--gt-path")) truth = readPathFile(*p);
-    std::optional<std::vector<MotRow>> gt, tracks, structure;
-    if (structure_file) structure = readMotFile(*structure_file, MotKind::GroundTruth);
-    if (gt_file) {
-        gt = readMotFile(*gt_file, MotKind::GroundTruth);
-        tracks = readMotFile(*tracks_path, MotKind::Results);
-        const std::string origin = a.str("--tracks-origin", "1");
-        if (origin != "0" && origin != "1") throw UsageError("--tracks-origin must be 0 or 1");
-        if (origin == "0")
-            for (MotRow& r : *tracks) r.box.x += 1.0, r.box.y += 1.0;
+void addDetectionJson(JsonObject& j, const MetricsResult& res, bool structure) {
+    if (res.m.have_detection) {
+        const DetectionSummary& d = res.m.detection;
+        j.add("iou", d.iou).add("gt_objects", d.gt_objects).add("gt_boxes", d.gt_boxes);
+        j.add("detections", d.detections).add("ignored_detections", d.ignored);
+        j.add("tp", d.tp).add("fp", d.fp).add("fn", d.fn);
+        j.add("dr", d.dr).add("far", d.far).add("fp_per_frame", d.fp_per_frame);
+        j.add("mota", d.mota).add("motp_iou", d.motp).add("id_switches", d.switches);
+        j.add("idf1", d.idf1).add("idp", d.idp).add("idr", d.idr);
     }
-    std::optional<StillRegistrar> still;
-    if (auto im = a.get("--image")) {
-        StillRegOptions so;
-        so.frame_max_side = opt.shake_max_side;
-        still.emplace(readStill(*im), so);
-        if (still->stillKeypoints() < 20)
-            throw InputError("still image '" + *im + "' has too few features to register to");
+    if (const auto& ft = res.false_tracks) {
+        j.add("tracks", ft->tracks).add("false_tracks", ft->false_tracks);
+        if (structure) j.add("false_tracks_structure", ft->false_on_structure);
+        j.add("false_tracks_per_100_frames", ft->per_100_frames);
+        if (structure) j.add("false_tracks_structure_per_100_frames", ft->structure_per_100_frames);
     }
+}
 
-    // Cheap consistency checks before minutes of work, from the container's
-    // frame counts when it states them (checked again on the decoded frames).
-    {
-        const int64_t n = containerFrames(video);
-        if (auto o = a.get("--original")) {
-            const int64_t no = containerFrames(*o);
-            if (n > 0 && no > 0 && n != no)
-                throw InputError("mismatched frame counts: '" + video + "' has " + std::to_string(n) +
-                                 " frames, its original '" + *o + "' " + std::to_string(no));
-        }
-        if (n > 0 && truth && int64_t(truth->truth.size()) != n)
-            throw InputError("mismatched frame counts: the ground-truth path has " +
-                             std::to_string(truth->truth.size()) + " frames, '" + video + "' " + std::to_string(n));
-        if (n > 0 && gt) {
-            for (const auto* rows : {&*gt, &*tracks})
-                for (const MotRow& r : *rows)
-                    if (r.frame > n)
-                        throw InputError(std::string(rows == &*gt ? "ground truth" : "tracks") + ": frame " +
-                                         std::to_string(r.frame) + " is outside the sequence (1.." +
-                                         std::to_string(n) + ")");
-        }
+void writeMetricsJson(const std::string& path, const MetricsRequest& q, const MetricsResult& res, bool structure) {
+    const VideoMetrics& m = res.m;
+    JsonObject j;
+    j.add("video", q.video);
+    if (res.ref) j.add("original", res.ref->path);
+    j.add("width", m.size.width).add("height", m.size.height).add("fps", m.fps);
+    j.add("luma", m.luma_native ? "Y plane as stored" : "converted to GRAY8 by swscale");
+    addMetricsJson(j, "", m);
+    if (res.ref) {
+        addMetricsJson(j, "original_", *res.ref);
+        j.add("itf_gain_db", m.itf - res.ref->itf).add("itf_picture_gain_db", m.itf_picture - res.ref->itf_picture);
     }
+    if (res.true_shake) j.add("true_shake_px", res.true_shake->rms);
+    addDetectionJson(j, res, structure);
+    j.add("seconds", m.seconds + (res.ref ? res.ref->seconds : 0.0), 4);
+    writeJson(j, path);
+}
 
-    std::optional<VideoMetrics> ref;
-    MetricsInputs rin;
-    rin.still = still ? &*still : nullptr;
-    rin.truth = truth ? &*truth : nullptr;
-    rin.shake = !a.flag("--no-shake");
-    if (auto o = a.get("--original")) {
-        opt.label = "original";
-        ref = analyseVideo(*o, VideoRole::Reference, rin, opt);
-    }
-    MetricsInputs vin = rin;
-    vin.reference = ref ? &*ref : nullptr;
-    vin.gt = gt ? &*gt : nullptr;
-    vin.tracks = tracks ? &*tracks : nullptr;
-    opt.label = "video";
-    const VideoMetrics m = analyseVideo(video, ref ? VideoRole::Output : VideoRole::Standalone, vin, opt);
-
-    if (auto c = a.get("--csv")) {
-        std::ofstream f(*c);
-        if (!f) throw InputError("cannot write per-frame CSV '" + *c + "'");
-        f << "frame,psnr_db,psnr_picture_db,picture_share,geometric_mask,original_psnr_db,cropping,distortion,"
-             "shake_dev_x,shake_dev_y,det_gt,det_detections,det_tp,det_fp,det_fn\n";
-        char buf[512];
-        for (int k = 0; k < m.frames; ++k) {
-            auto opt_num = [](bool ok, double v) { return ok && std::isfinite(v) ? fmtNum(v, "%.4f") : std::string(); };
-            const bool pair = k + 1 < m.frames;
-            const bool scored = m.have_shake && m.shake.per_frame[k].scored;
-            std::string det = ",,,,";
-            if (m.have_detection) {
-                const FrameDetection& d = m.detection.per_frame[k];
-                det = std::to_string(d.gt) + "," + std::to_string(d.detections) + "," + std::to_string(d.tp) + "," +
-                      std::to_string(d.fp) + "," + std::to_string(d.fn);
-            }
-            std::snprintf(buf, sizeof buf, "%d,%s,%s,%.5f,%d,%s,%s,%s,%s,%s,%s\n", k + 1,
-                          opt_num(pair, pair ? m.psnr[k] : 0).c_str(),
-                          opt_num(pair, pair ? m.psnr_picture[k] : 0).c_str(), m.picture_share[k],
-                          int(m.geometric_mask[k]), opt_num(ref && pair, ref && pair ? ref->psnr[k] : 0).c_str(),
-                          opt_num(m.B[k].has_value(), m.B[k] ? croppingOf(*m.B[k]) : 0).c_str(),
-                          opt_num(m.B[k].has_value(), m.B[k] ? distortionOf(*m.B[k]) : 0).c_str(),
-                          opt_num(scored, scored ? m.shake.per_frame[k].centre_dev.x : 0).c_str(),
-                          opt_num(scored, scored ? m.shake.per_frame[k].centre_dev.y : 0).c_str(), det.c_str());
-            f << buf;
-        }
-        if (!f) throw InputError("cannot write per-frame CSV '" + *c + "'");
-    }
-
-    // Whole false tracks (needs the tracks in the original's frames, as the GT).
-    std::optional<FalseTrackSummary> false_tracks;
-    if (m.have_detection && !opt.tracks_in_output)
-        false_tracks = countFalseTracks(*gt, *tracks, structure ? &*structure : nullptr, m.frames, opt.iou);
-
-    std::optional<ShakeSummary> true_shake;
-    if (truth) true_shake = residualShake(truth->truth, m.size, m.lowpass);
-
-    if (json_path) {
-        JsonObject j;
-        j.add("video", video);
-        if (ref) j.add("original", ref->path);
-        j.add("width", m.size.width).add("height", m.size.height).add("fps", m.fps);
-        j.add("luma", m.luma_native ? "Y plane as stored" : "converted to GRAY8 by swscale");
-        addMetricsJson(j, "", m);
-        if (ref) {
-            addMetricsJson(j, "original_", *ref);
-            j.add("itf_gain_db", m.itf - ref->itf).add("itf_picture_gain_db", m.itf_picture - ref->itf_picture);
-        }
-        if (true_shake) j.add("true_shake_px", true_shake->rms);
-        if (m.have_detection) {
-            const DetectionSummary& d = m.detection;
-            j.add("iou", d.iou).add("gt_objects", d.gt_objects).add("gt_boxes", d.gt_boxes);
-            j.add("detections", d.detections).add("ignored_detections", d.ignored);
-            j.add("tp", d.tp).add("fp", d.fp).add("fn", d.fn);
-            j.add("dr", d.dr).add("far", d.far).add("fp_per_frame", d.fp_per_frame);
-            j.add("mota", d.mota).add("motp_iou", d.motp).add("id_switches", d.switches);
-            j.add("idf1", d.idf1).add("idp", d.idp).add("idr", d.idr);
-        }
-        if (false_tracks) {
-            j.add("tracks", false_tracks->tracks).add("false_tracks", false_tracks->false_tracks);
-            if (structure) j.add("false_tracks_structure", false_tracks->false_on_structure);
-            j.add("false_tracks_per_100_frames", false_tracks->per_100_frames);
-            if (structure) j.add("false_tracks_structure_per_100_frames", false_tracks->structure_per_100_frames);
-        }
-        j.add("seconds", m.seconds + (ref ? ref->seconds : 0.0), 4);
-        const std::string text = j.str();
-        if (json_stdout) {
-            std::fputs(text.c_str(), stdout);
-        } else {
-            std::ofstream f(*json_path);
-            f << text;
-            if (!f) throw InputError("cannot write JSON '" + *json_path + "'");
-        }
-    }
-    if (a.flag("--quiet")) return 0;
-
-    std::fprintf(human, "aeroeval metrics: %s (%dx%d, %d frames, %.4g fps)%s%s\n", video.c_str(), m.size.width,
+// ITF, real picture, and the Liu et al. measures.
+void printPicture(FILE* human, const MetricsRequest& q, const MetricsResult& res) {
+    const VideoMetrics& m = res.m;
+    const std::optional<VideoMetrics>& ref = res.ref;
+    std::fprintf(human, "aeroeval metrics: %s (%dx%d, %d frames, %.4g fps)%s%s\n", q.video.c_str(), m.size.width,
                  m.size.height, m.frames, m.fps, ref ? "; original: " : "", ref ? ref->path.c_str() : "");
     std::fprintf(human, "luma: %s\n",
                  m.luma_native ? "the decoded Y plane as stored (as ffmpeg's psnr filter sees it)"
@@ -283,7 +299,7 @@ int runMetrics(const std::vector<std::string>& argv) {
                  ref ? m.geometric_frames : m.frames - m.geometric_frames, m.frames,
                  ref && m.geometric_frames < m.frames ? ", from pixels for the rest" : "");
     std::fprintf(human, "Liu et al. 2013 (SIFT %s keypoints, ratio 0.7, RANSAC 5 px, > 10 matches):\n",
-                 opt.sift.max_features ? ("<= " + std::to_string(opt.sift.max_features)).c_str() : "all");
+                 q.opt.sift.max_features ? ("<= " + std::to_string(q.opt.sift.max_features)).c_str() : "all");
     if (m.have_crop)
         std::fprintf(human, "  cropping ratio %s (min %s); distortion sigma2/sigma1 worst %s, mean %s; B_t failed %d\n",
                      fmtNum(m.crop.cropping).c_str(), fmtNum(m.crop.cropping_min).c_str(),
@@ -297,18 +313,24 @@ int runMetrics(const std::vector<std::string>& argv) {
     };
     std::fprintf(human, "  stability score %s\n", stab(m.stability).c_str());
     if (ref) std::fprintf(human, "  original's      %s\n", stab(ref->stability).c_str());
-    if (m.have_shake) {
-        std::fprintf(human, "residual shake (%s, %s window %d): %.3f px (x %.3f, y %.3f), corner RMS %.3f px; "
-                            "scored %d, unregistered %d; mean scale %.4f\n",
-                     m.shake_mode.c_str(), lowPassName(m.lowpass.kind), m.lowpass.window, m.shake.rms, m.shake.rms_x,
-                     m.shake.rms_y, m.shake.corner_rms, m.shake.scored, m.shake.failed, m.shake.mean_scale);
-        if (ref && ref->have_shake)
-            std::fprintf(human, "  original: %.3f px (x %.3f, y %.3f)\n", ref->shake.rms, ref->shake.rms_x,
-                         ref->shake.rms_y);
-        if (true_shake) std::fprintf(human, "  ground-truth path of the original: %.3f px\n", true_shake->rms);
-    }
-    if (m.have_detection) {
-        const DetectionSummary& d = m.detection;
+}
+
+void printShake(FILE* human, const MetricsResult& res) {
+    const VideoMetrics& m = res.m;
+    if (!m.have_shake) return;
+    std::fprintf(human, "residual shake (%s, %s window %d): %.3f px (x %.3f, y %.3f), corner RMS %.3f px; "
+                        "scored %d, unregistered %d; mean scale %.4f\n",
+                 m.shake_mode.c_str(), lowPassName(m.lowpass.kind), m.lowpass.window, m.shake.rms, m.shake.rms_x,
+                 m.shake.rms_y, m.shake.corner_rms, m.shake.scored, m.shake.failed, m.shake.mean_scale);
+    if (res.ref && res.ref->have_shake)
+        std::fprintf(human, "  original: %.3f px (x %.3f, y %.3f)\n", res.ref->shake.rms, res.ref->shake.rms_x,
+                     res.ref->shake.rms_y);
+    if (res.true_shake) std::fprintf(human, "  ground-truth path of the original: %.3f px\n", res.true_shake->rms);
+}
+
+void printDetection(FILE* human, const MetricsResult& res, bool structure) {
+    if (res.m.have_detection) {
+        const DetectionSummary& d = res.m.detection;
         std::fprintf(human,
                      "detection (IoU >= %g, one-to-one per frame): GT objects %d, GT boxes %d, detections %d "
                      "(%d ignored: on consider-0 GT)\n  TP %d FP %d FN %d: DR %.4f, FAR %.4f (FP/(TP+FP)), "
@@ -317,16 +339,41 @@ int runMetrics(const std::vector<std::string>& argv) {
                      d.iou, d.gt_objects, d.gt_boxes, d.detections, d.ignored, d.tp, d.fp, d.fn, d.dr, d.far,
                      d.fp_per_frame, d.mota, d.motp, d.switches, d.idf1, d.idp, d.idr);
     }
-    if (false_tracks) {
+    if (const auto& ft = res.false_tracks) {
         std::fprintf(human, "false tracks (matching no GT box in more than half of their frames): %d of %d tracks, "
                             "%.2f per 100 frames",
-                     false_tracks->false_tracks, false_tracks->tracks, false_tracks->per_100_frames);
+                     ft->false_tracks, ft->tracks, ft->per_100_frames);
         if (structure)
-            std::fprintf(human, "; on static structure %d (%.2f per 100 frames)", false_tracks->false_on_structure,
-                         false_tracks->structure_per_100_frames);
+            std::fprintf(human, "; on static structure %d (%.2f per 100 frames)", ft->false_on_structure,
+                         ft->structure_per_100_frames);
         std::fprintf(human, "\n");
     }
-    std::fprintf(human, "time: %.1f s\n", m.seconds + (ref ? ref->seconds : 0.0));
+}
+
+}  // namespace
+
+int runMetrics(const std::vector<std::string>& argv) {
+    const Args a(argv,
+                 {"--original", "--image", "--gt-path", "--tracks", "--gt", "--structure", "--iou", "--sift-features", "--window", "--tracks-frame", "--tracks-origin",
+                  "--csv", "--json", "--threads"},
+                 {"--no-shake", "--progress", "--quiet"});
+    MetricsRequest q = parseRequest(a);
+    const bool json_stdout = q.json_path && *q.json_path == "-";
+    FILE* human = json_stdout ? stderr : stdout;
+
+    // Inputs first, so that a broken ground-truth file fails before minutes of work.
+    MetricsFiles in;
+    readFiles(a, q, in);
+    checkFrameCounts(q, in);
+    const MetricsResult res = measure(q, in, !a.flag("--no-shake"));
+    if (auto c = a.get("--csv")) writeCsv(*c, res);
+    const bool structure = in.structure.has_value();
+    if (q.json_path) writeMetricsJson(*q.json_path, q, res, structure);
+    if (a.flag("--quiet")) return 0;
+    printPicture(human, q, res);
+    printShake(human, res);
+    printDetection(human, res, structure);
+    std::fprintf(human, "time: %.1f s\n", res.m.seconds + (res.ref ? res.ref->seconds : 0.0));
     return 0;
 }
 

@@ -70,33 +70,55 @@ struct PerFrameExtra {
     double truth_err = -1;  // mean corner error vs the truth CSV (still: absolute; f2f: pair motion)
 };
 
-}  // namespace
-
-int runShake(const std::vector<std::string>& argv) {
-    const Args a(argv,
-                 {"--image", "--window", "--filter", "--csv", "--json", "--truth", "--max-side", "--threads",
-                  "--min-registered"},
-                 {"--quiet", "--no-refine"});
-    if (a.positional().size() != 1) throw UsageError("expected exactly one VIDEO argument");
-    const std::string video = a.positional()[0];
-    const auto image = a.get("--image");
-    const bool still_mode = image.has_value();
-    const int threads = a.integer("--threads", defaultThreads());
-    if (threads < 1 || threads > 256) throw UsageError("--threads must be 1..256");
-    const int max_side = a.integer("--max-side", still_mode ? StillRegOptions().frame_max_side : 0);
-    if (max_side < 0 || (max_side > 0 && max_side < 64)) throw UsageError("--max-side must be 0 or >= 64");
-    const double min_registered = a.num("--min-registered", 0.5);
+// What the command line asks for.
+struct ShakeRequest {
+    std::string video;
+    std::optional<std::string> image, json_path;
+    bool still_mode = false;
+    int threads = 1, max_side = 0;
+    double min_registered = 0.5;
     LowPassSpec lp;
+};
+
+// The measured view path and its figures.
+struct ShakeRun {
+    double fps = 30;
+    cv::Size size;
+    int n = 0;          // frames
+    int failed = 0;     // unregistered frames (still) or failed pairs (frame-to-frame)
+    ShakeSummary s;
+    std::vector<std::optional<Mat3>> path;
+    std::vector<PerFrameExtra> extra;
+    std::vector<std::string> warnings;  // the decoder's
+    double setup_s = 0, total_s = 0;
+};
+
+// The comparison with a synth path CSV (--truth).
+struct TruthComparison {
+    double err_mean = -1, err_max = -1, shake = -1, corner_rms = -1;
+};
+
+ShakeRequest parseRequest(const Args& a) {
+    if (a.positional().size() != 1) throw UsageError("expected exactly one VIDEO argument");
+    ShakeRequest q;
+    q.video = a.positional()[0];
+    q.image = a.get("--image");
+    q.still_mode = q.image.has_value();
+    q.threads = a.integer("--threads", defaultThreads());
+    if (q.threads < 1 || q.threads > 256) throw UsageError("--threads must be 1..256");
+    q.max_side = a.integer("--max-side", q.still_mode ? StillRegOptions().frame_max_side : 0);
+    if (q.max_side < 0 || (q.max_side > 0 && q.max_side < 64)) throw UsageError("--max-side must be 0 or >= 64");
+    q.min_registered = a.num("--min-registered", 0.5);
     if (auto f = a.get("--filter")) {
         auto k = parseLowPass(*f);
         if (!k) throw UsageError("--filter must be box or gauss");
-        lp.kind = *k;
+        q.lp.kind = *k;
     }
-    const auto json_path = a.get("--json");
-    const bool json_stdout = json_path && *json_path == "-";
-    FILE* human = json_stdout ? stderr : stdout;
-    const bool quiet = a.flag("--quiet");
+    q.json_path = a.get("--json");
+    return q;
+}
 
+std::optional<PathRecord> readTruth(const Args& a) {
     std::optional<PathRecord> truth;
     if (auto t = a.get("--truth")) {
         std::ifstream f(*t);
@@ -107,173 +129,198 @@ int runShake(const std::vector<std::string>& argv) {
             throw InputError("truth path CSV '" + *t + "': " + e.what());
         }
     }
+    return truth;
+}
 
+// Measures the view path; false (the message printed) when the still does not register.
+bool measure(const Args& a, ShakeRequest& q, ShakeRun& run) {
     const auto t0 = std::chrono::steady_clock::now();
-    VideoSource src(video);
-    const double fps = src.fps();
-    lp.window = a.integer("--window", defaultWindow(fps));
-    if (lp.window < 3 || lp.window > 100001) throw UsageError("--window must be 3..100001");
-    lp.window = lp.effectiveWindow();
-    const cv::Size size(src.info().width, src.info().height);
+    VideoSource src(q.video);
+    run.fps = src.fps();
+    q.lp.window = a.integer("--window", defaultWindow(run.fps));
+    if (q.lp.window < 3 || q.lp.window > 100001) throw UsageError("--window must be 3..100001");
+    q.lp.window = q.lp.effectiveWindow();
+    run.size = cv::Size(src.info().width, src.info().height);
 
     // Our threads do the parallelism; keep OpenCV's own pool out of the way.
     cv::setNumThreads(1);
 
     std::optional<StillRegistrar> reg;
-    if (still_mode) {
+    if (q.still_mode) {
         StillRegOptions o;
-        o.frame_max_side = max_side;
+        o.frame_max_side = q.max_side;
         o.flow_refine = !a.flag("--no-refine");
-        reg.emplace(readStill(*image), o);
+        reg.emplace(readStill(*q.image), o);
         if (reg->stillKeypoints() < 20)
-            throw InputError("still image '" + *image + "' has too few features (" +
+            throw InputError("still image '" + *q.image + "' has too few features (" +
                              std::to_string(reg->stillKeypoints()) + " SIFT keypoints) to register to");
     }
-    const double setup_s = secondsSince(t0);
+    run.setup_s = secondsSince(t0);
 
     PathMeasureOptions po;
     if (reg) po.reg = &*reg;
-    po.motion.max_side = max_side;
-    po.threads = threads;
-    po.give_up_early = min_registered > 0.0;
-    const MeasuredPath mp = measureViewPath(src, video, po);
+    po.motion.max_side = q.max_side;
+    po.threads = q.threads;
+    po.give_up_early = q.min_registered > 0.0;
+    const MeasuredPath mp = measureViewPath(src, q.video, po);
     if (mp.gave_up) {
         std::fprintf(stderr,
                      "aeroeval shake: error: the still '%s' does not register with '%s': none of the first "
                      "%zu frames registered (giving up)\n",
-                     image->c_str(), video.c_str(), mp.path.size());
-        return 3;
+                     q.image->c_str(), q.video.c_str(), mp.path.size());
+        return false;
     }
-    const std::vector<std::optional<Mat3>>& path = mp.path;
-    std::vector<PerFrameExtra> extra(mp.frames.size());
-    for (size_t k = 0; k < extra.size(); ++k) {
-        extra[k].inliers = mp.frames[k].inliers;
-        extra[k].refined = mp.frames[k].refined;
-        extra[k].guided = mp.frames[k].guided;
+    run.path = mp.path;
+    run.extra.resize(mp.frames.size());
+    for (size_t k = 0; k < run.extra.size(); ++k) {
+        run.extra[k].inliers = mp.frames[k].inliers;
+        run.extra[k].refined = mp.frames[k].refined;
+        run.extra[k].guided = mp.frames[k].guided;
     }
-    const int n = int(path.size());
-    if (n == 0) throw InputError("no frame could be decoded from '" + video + "'");
-    const double total_s = secondsSince(t0);
+    run.n = int(run.path.size());
+    if (run.n == 0) throw InputError("no frame could be decoded from '" + q.video + "'");
+    run.total_s = secondsSince(t0);
+    run.warnings = src.warnings();
 
-    const ShakeSummary s = residualShake(path, size, lp);
-    const int failed = still_mode ? s.failed : mp.failed_pairs;
-    if (still_mode && (s.registered == 0 || s.registered < min_registered * n)) {
+    run.s = residualShake(run.path, run.size, q.lp);
+    run.failed = q.still_mode ? run.s.failed : mp.failed_pairs;
+    if (q.still_mode && (run.s.registered == 0 || run.s.registered < q.min_registered * run.n)) {
         std::fprintf(stderr,
                      "aeroeval shake: error: the still '%s' does not register with '%s': %d of %d frames registered "
                      "(need %.0f%%)\n",
-                     image->c_str(), video.c_str(), s.registered, n, 100.0 * min_registered);
-        return 3;
+                     q.image->c_str(), q.video.c_str(), run.s.registered, run.n, 100.0 * q.min_registered);
+        return false;
     }
+    return true;
+}
 
-    // Optional comparison with a synth path.
-    double truth_err_mean = -1, truth_err_max = -1, truth_shake = -1, truth_corner_rms = -1;
-    if (truth) {
-        if (int(truth->truth.size()) != n) {
-            std::fprintf(stderr, "aeroeval shake: warning: truth path has %zu frames, video %d; comparison skipped\n",
-                         truth->truth.size(), n);
+TruthComparison compareWithTruth(const PathRecord& truth, const ShakeRequest& q, ShakeRun& run) {
+    TruthComparison tc;
+    const int n = run.n;
+    if (int(truth.truth.size()) != n) {
+        std::fprintf(stderr, "aeroeval shake: warning: truth path has %zu frames, video %d; comparison skipped\n",
+                     truth.truth.size(), n);
+        return tc;
+    }
+    double sum = 0;
+    int cnt = 0;
+    tc.err_max = 0;
+    for (int k = 0; k < n; ++k) {
+        CornerError e;
+        if (q.still_mode) {
+            if (!run.path[k]) continue;
+            e = cornerError(truth.truth[k], *run.path[k], run.size);
         } else {
-            double sum = 0;
-            int cnt = 0;
-            truth_err_max = 0;
-            for (int k = 0; k < n; ++k) {
-                CornerError e;
-                if (still_mode) {
-                    if (!path[k]) continue;
-                    e = cornerError(truth->truth[k], *path[k], size);
-                } else {
-                    if (k == 0) continue;
-                    const Mat3 tm = truth->truth[k] * truth->truth[k - 1].inv();
-                    const Mat3 em = *path[k] * path[k - 1]->inv();
-                    // Pair motion compared as world->frame maps with frame k-1 as the world.
-                    e = cornerError(tm, em, size);
-                }
-                extra[k].truth_err = e.mean;
-                sum += e.mean;
-                truth_err_max = std::max(truth_err_max, e.max);
-                ++cnt;
-            }
-            truth_err_mean = cnt ? sum / cnt : 0.0;
-            const ShakeSummary ts = residualShake(truth->truth, size, lp);
-            truth_shake = ts.rms;
-            truth_corner_rms = ts.corner_rms;
+            if (k == 0) continue;
+            const Mat3 tm = truth.truth[k] * truth.truth[k - 1].inv();
+            const Mat3 em = *run.path[k] * run.path[k - 1]->inv();
+            // Pair motion compared as world->frame maps with frame k-1 as the world.
+            e = cornerError(tm, em, run.size);
         }
+        run.extra[k].truth_err = e.mean;
+        sum += e.mean;
+        tc.err_max = std::max(tc.err_max, e.max);
+        ++cnt;
     }
+    tc.err_mean = cnt ? sum / cnt : 0.0;
+    const ShakeSummary ts = residualShake(truth.truth, run.size, q.lp);
+    tc.shake = ts.rms;
+    tc.corner_rms = ts.corner_rms;
+    return tc;
+}
 
-    if (auto c = a.get("--csv")) {
-        std::ofstream f(*c);
-        if (!f) throw InputError("cannot write per-frame CSV '" + *c + "'");
-        f << "frame,registered,scored,world_cx,world_cy,scale,dev_x,dev_y,corner_mean,inliers,refined,truth_corner_err\n";
-        char buf[256];
-        for (int k = 0; k < n; ++k) {
-            const FrameShake& fs = s.per_frame[k];
-            std::snprintf(buf, sizeof buf, "%d,%d,%d,%.4f,%.4f,%.6f,%.4f,%.4f,%.4f,%d,%d,%s\n", k, fs.registered ? 1 : 0,
-                          fs.scored ? 1 : 0, fs.world_centre.x, fs.world_centre.y, fs.scale, fs.centre_dev.x,
-                          fs.centre_dev.y, fs.corner_mean, extra[k].inliers, extra[k].refined ? 1 : 0,
-                          extra[k].truth_err >= 0 ? std::to_string(extra[k].truth_err).c_str() : "");
-            f << buf;
-        }
-        if (!f) throw InputError("cannot write per-frame CSV '" + *c + "'");
+void writeCsv(const std::string& path, const ShakeRun& run) {
+    std::ofstream f(path);
+    if (!f) throw InputError("cannot write per-frame CSV '" + path + "'");
+    f << "frame,registered,scored,world_cx,world_cy,scale,dev_x,dev_y,corner_mean,inliers,refined,truth_corner_err\n";
+    char buf[256];
+    for (int k = 0; k < run.n; ++k) {
+        const FrameShake& fs = run.s.per_frame[k];
+        const PerFrameExtra& x = run.extra[k];
+        std::snprintf(buf, sizeof buf, "%d,%d,%d,%.4f,%.4f,%.6f,%.4f,%.4f,%.4f,%d,%d,%s\n", k, fs.registered ? 1 : 0,
+                      fs.scored ? 1 : 0, fs.world_centre.x, fs.world_centre.y, fs.scale, fs.centre_dev.x,
+                      fs.centre_dev.y, fs.corner_mean, x.inliers, x.refined ? 1 : 0,
+                      x.truth_err >= 0 ? std::to_string(x.truth_err).c_str() : "");
+        f << buf;
     }
+    if (!f) throw InputError("cannot write per-frame CSV '" + path + "'");
+}
 
-    const char* mode = still_mode ? "still" : "frame-to-frame";
+void writeShakeJson(const std::string& path, const ShakeRequest& q, const ShakeRun& run, const TruthComparison& tc,
+                    int refined, int guided) {
+    const ShakeSummary& s = run.s;
+    JsonObject j;
+    j.add("mode", q.still_mode ? "still" : "frame-to-frame").add("video", q.video);
+    if (q.still_mode) j.add("still", *q.image);
+    j.add("width", run.size.width).add("height", run.size.height).add("fps", run.fps).add("frames", run.n);
+    j.add("registered", q.still_mode ? s.registered : run.n - run.failed).add("failed", run.failed).add("scored", s.scored);
+    j.add("lowpass", lowPassName(q.lp.kind)).add("window", q.lp.window);
+    j.add("shake_px", s.rms).add("shake_x_px", s.rms_x).add("shake_y_px", s.rms_y);
+    j.add("corner_mean_px", s.corner_mean).add("corner_rms_px", s.corner_rms).add("max_dev_px", s.max_dev);
+    j.add("mean_scale", s.mean_scale);
+    if (q.still_mode) j.add("refined", refined).add("guided", guided);
+    if (tc.err_mean >= 0) {
+        j.add("truth_corner_err_mean_px", tc.err_mean).add("truth_corner_err_max_px", tc.err_max);
+        j.add("truth_shake_px", tc.shake).add("truth_corner_rms_px", tc.corner_rms);
+    }
+    j.add("seconds", run.total_s, 4);
+    writeJson(j, path);
+}
+
+void printSummary(FILE* human, const ShakeRequest& q, const ShakeRun& run, const TruthComparison& tc, int refined,
+                  int guided) {
+    const ShakeSummary& s = run.s;
+    const bool still_mode = q.still_mode;
+    std::fprintf(human, "aeroeval shake: mode = %s\n",
+                 still_mode ? "STILL (each frame registered to the world still)"
+                            : "FRAME-TO-FRAME (accumulated consecutive-frame motion; no still given)");
+    std::fprintf(human, "video: %s %dx%d, %d frames, %.4g fps%s%s\n", q.video.c_str(), run.size.width,
+                 run.size.height, run.n, run.fps, still_mode ? "; still: " : "", still_mode ? q.image->c_str() : "");
+    if (still_mode)
+        std::fprintf(human, "registered %d, failed %d (guided matching %d, LK-refined %d)\n", s.registered,
+                     run.failed, guided, refined);
+    else
+        std::fprintf(human, "frame pairs estimated %d, failed %d (previous motion reused)\n", run.n - 1 - run.failed,
+                     run.failed);
+    std::fprintf(human, "low-pass: %s, window %d frames (%.2f s); scored %d frames (the first and last %d are not)\n",
+                 lowPassName(q.lp.kind), q.lp.window, q.lp.window / run.fps, s.scored, q.lp.halfWidth());
+    std::fprintf(human, "residual shake (RMS, output px): total %.3f  x %.3f  y %.3f\n", s.rms, s.rms_x, s.rms_y);
+    std::fprintf(human, "corners: mean displacement %.3f px, RMS %.3f px; max centre deviation %.3f px\n",
+                 s.corner_mean, s.corner_rms, s.max_dev);
+    std::fprintf(human, "mean view scale %.4f (%s)\n", s.mean_scale,
+                 still_mode ? "output px per still px" : "relative to frame 0");
+    if (tc.err_mean >= 0) {
+        std::fprintf(human, "vs truth CSV: %s corner error mean %.4f px, max %.4f px; "
+                            "true-path shake %.3f px (corners %.3f)\n",
+                     still_mode ? "registration" : "pair-motion", tc.err_mean, tc.err_max, tc.shake, tc.corner_rms);
+    }
+    std::fprintf(human, "time: %.1f s (%.1f frames/s, %d threads; setup %.2f s)\n", run.total_s,
+                 run.total_s > 0 ? run.n / run.total_s : 0.0, q.threads, run.setup_s);
+    for (const std::string& w : run.warnings) std::fprintf(stderr, "aeroeval shake: decoder warning: %s\n", w.c_str());
+}
+
+}  // namespace
+
+int runShake(const std::vector<std::string>& argv) {
+    const Args a(argv,
+                 {"--image", "--window", "--filter", "--csv", "--json", "--truth", "--max-side", "--threads",
+                  "--min-registered"},
+                 {"--quiet", "--no-refine"});
+    ShakeRequest q = parseRequest(a);
+    const bool json_stdout = q.json_path && *q.json_path == "-";
+    FILE* human = json_stdout ? stderr : stdout;
+    const std::optional<PathRecord> truth = readTruth(a);
+    ShakeRun run;
+    if (!measure(a, q, run)) return 3;
+    const TruthComparison tc = truth ? compareWithTruth(*truth, q, run) : TruthComparison();
+    if (auto c = a.get("--csv")) writeCsv(*c, run);
     int refined = 0, guided = 0;
-    for (const auto& e : extra) {
+    for (const auto& e : run.extra) {
         refined += e.refined;
         guided += e.guided;
     }
-    if (json_path) {
-        JsonObject j;
-        j.add("mode", mode).add("video", video);
-        if (still_mode) j.add("still", *image);
-        j.add("width", size.width).add("height", size.height).add("fps", fps).add("frames", n);
-        j.add("registered", still_mode ? s.registered : n - failed).add("failed", failed).add("scored", s.scored);
-        j.add("lowpass", lowPassName(lp.kind)).add("window", lp.window);
-        j.add("shake_px", s.rms).add("shake_x_px", s.rms_x).add("shake_y_px", s.rms_y);
-        j.add("corner_mean_px", s.corner_mean).add("corner_rms_px", s.corner_rms).add("max_dev_px", s.max_dev);
-        j.add("mean_scale", s.mean_scale);
-        if (still_mode) j.add("refined", refined).add("guided", guided);
-        if (truth_err_mean >= 0) {
-            j.add("truth_corner_err_mean_px", truth_err_mean).add("truth_corner_err_max_px", truth_err_max);
-            j.add("truth_shake_px", truth_shake).add("truth_corner_rms_px", truth_corner_rms);
-        }
-        j.add("seconds", total_s, 4);
-        const std::string text = j.str();
-        if (json_stdout) {
-            std::fputs(text.c_str(), stdout);
-        } else {
-            std::ofstream f(*json_path);
-            f << text;
-            if (!f) throw InputError("cannot write JSON '" + *json_path + "'");
-        }
-    }
-    if (!quiet) {
-        std::fprintf(human, "aeroeval shake: mode = %s\n",
-                     still_mode ? "STILL (each frame registered to the world still)"
-                                : "FRAME-TO-FRAME (accumulated consecutive-frame motion; no still given)");
-        std::fprintf(human, "video: %s %dx%d, %d frames, %.4g fps%s%s\n", video.c_str(), size.width, size.height, n,
-                     fps, still_mode ? "; still: " : "", still_mode ? image->c_str() : "");
-        if (still_mode)
-            std::fprintf(human, "registered %d, failed %d (guided matching %d, LK-refined %d)\n", s.registered, failed,
-                         guided, refined);
-        else
-            std::fprintf(human, "frame pairs estimated %d, failed %d (previous motion reused)\n", n - 1 - failed, failed);
-        std::fprintf(human, "low-pass: %s, window %d frames (%.2f s); scored %d frames (the first and last %d are not)\n",
-                     lowPassName(lp.kind), lp.window, lp.window / fps, s.scored, lp.halfWidth());
-        std::fprintf(human, "residual shake (RMS, output px): total %.3f  x %.3f  y %.3f\n", s.rms, s.rms_x, s.rms_y);
-        std::fprintf(human, "corners: mean displacement %.3f px, RMS %.3f px; max centre deviation %.3f px\n",
-                     s.corner_mean, s.corner_rms, s.max_dev);
-        std::fprintf(human, "mean view scale %.4f (%s)\n", s.mean_scale,
-                     still_mode ? "output px per still px" : "relative to frame 0");
-        if (truth_err_mean >= 0) {
-            std::fprintf(human, "vs truth CSV: %s corner error mean %.4f px, max %.4f px; "
-                                "true-path shake %.3f px (corners %.3f)\n",
-                         still_mode ? "registration" : "pair-motion", truth_err_mean, truth_err_max, truth_shake,
-                         truth_corner_rms);
-        }
-        std::fprintf(human, "time: %.1f s (%.1f frames/s, %d threads; setup %.2f s)\n", total_s,
-                     total_s > 0 ? n / total_s : 0.0, threads, setup_s);
-        for (const std::string& w : src.warnings()) std::fprintf(stderr, "aeroeval shake: decoder warning: %s\n", w.c_str());
-    }
+    if (q.json_path) writeShakeJson(*q.json_path, q, run, tc, refined, guided);
+    if (!a.flag("--quiet")) printSummary(human, q, run, tc, refined, guided);
     return 0;
 }
 

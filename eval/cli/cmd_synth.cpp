@@ -1,6 +1,7 @@
 // aeroeval synth — a synthetic shaky aerial clip over a still, with its true path.
 #include "args.hpp"
 #include "commands.hpp"
+#include "synth_io.hpp"
 #include "video_io.hpp"
 
 #include "aeroeval/lowpass.hpp"
@@ -124,14 +125,6 @@ const char* const kSynthUsage =
 
 namespace {
 
-cv::Size parseSize(const std::string& s) {
-    const size_t x = s.find_first_of("xX");
-    if (x == std::string::npos) throw UsageError("--size: expected WxH, got '" + s + "'");
-    const long w = parseLong(s.substr(0, x), "--size"), h = parseLong(s.substr(x + 1), "--size");
-    if (w < 16 || h < 16 || w > 8192 || h > 8192) throw UsageError("--size: each side must be 16..8192");
-    return cv::Size(int(w), int(h));
-}
-
 cv::Point2d parsePan(const std::string& s) {
     const size_t c = s.find(',');
     if (c == std::string::npos) return {parseDouble(s, "--pan"), 0.0};
@@ -160,6 +153,85 @@ void applyScene(const std::string& name, SynthConfig& c, MoverConfig& m) {
     }
 }
 
+// The clip's options (--scene first, the explicit options over it).
+void parseConfig(const Args& a, SynthConfig& cfg, MoverConfig& mc, int& crf) {
+    if (auto sc = a.get("--scene")) applyScene(*sc, cfg, mc);
+    parseClipShape(a, cfg.size, cfg.frames, cfg.fps, cfg.seed);
+    cfg.shake_px = a.num("--shake", cfg.shake_px);
+    cfg.rot_shake_deg = a.num("--rot-shake", cfg.rot_shake_deg);
+    cfg.zoom_shake = a.num("--zoom-shake", cfg.zoom_shake);
+    if (auto s = a.get("--pan")) cfg.pan = parsePan(*s);
+    cfg.rot_rate_deg = a.num("--rot", cfg.rot_rate_deg);
+    cfg.zoom_rate = a.num("--zoom", cfg.zoom_rate);
+    cfg.noise_sigma = a.num("--noise", cfg.noise_sigma);
+    crf = parseCrf(a, cfg.frames, cfg.fps);
+    if (cfg.shake_px < 0 || cfg.rot_shake_deg < 0 || cfg.zoom_shake < 0 || cfg.noise_sigma < 0)
+        throw UsageError("shake and noise amplitudes must be >= 0");
+    if (cfg.size.width % 2 || cfg.size.height % 2)
+        std::fprintf(stderr, "aeroeval synth: note: odd frame size, the writer encodes yuv444p\n");
+    parseMoverCounts(a, mc);
+    if (mc.vehicles < 0 || mc.people < 0 || mc.parked < 0 || mc.large < 0 ||
+        mc.vehicles + mc.people + mc.parked + mc.large > 10000)
+        throw UsageError("--vehicles/--people/--parked/--large must be >= 0 (at most 10000 objects)");
+}
+
+struct TruthCounts {
+    int movers = 0, parked = 0;  // rows written
+};
+
+// --gt-out and --parked-out: the movers' boxes in every rendered frame.
+TruthCounts writeObjectTruth(const ObjectLayer* objects, const MoverConfig& mc, const std::vector<Mat3>& rendered,
+                             const SynthConfig& cfg, const std::optional<std::string>& gt_out,
+                             const std::optional<std::string>& parked_out) {
+    TruthCounts n;
+    if (!gt_out && !parked_out) return n;
+    std::vector<MotRow> movers, parked;
+    if (objects)
+        for (int k = 0; k < cfg.frames; ++k)
+            for (const ObjectBox& b : objectBoxes(objects->scene(), mc, rendered[k], cfg.size, k))
+                (b.parked ? parked : movers).push_back(objectRow(b, k));
+    if (gt_out) writeGroundTruth(*gt_out, movers);
+    if (parked_out) writeGroundTruth(*parked_out, parked);
+    n.movers = int(movers.size());
+    n.parked = int(parked.size());
+    return n;
+}
+
+void printSummary(const Args& a, const std::string& image, const std::string& out, cv::Size still,
+                  const SynthConfig& cfg, const MoverConfig& mc, const SynthPath& path,
+                  const std::vector<Mat3>& rendered, int crf, const TruthCounts& rows, double secs,
+                  bool intended_only) {
+    const auto gt_out = a.get("--gt-out"), parked_out = a.get("--parked-out");
+    const double mb = fileMegabytes(out);
+    LowPassSpec lp;
+    lp.window = defaultWindow(cfg.fps);
+    const ShakeSummary gt = residualShake(rendered, cfg.size, lp);
+    const double view_w = cfg.size.width / path.s0, view_h = cfg.size.height / path.s0;
+    std::printf("aeroeval synth: wrote %s (%dx%d, %d frames, %g fps, crf %d, %.2f MB) in %.1f s\n", out.c_str(),
+                cfg.size.width, cfg.size.height, cfg.frames, cfg.fps, crf, mb, secs);
+    std::printf("still: %s %dx%d; view scale %.4f frame px per still px (a frame sees %.0f%% x %.0f%% of the still)\n",
+                image.c_str(), still.width, still.height, path.s0, 100.0 * view_w / still.width,
+                100.0 * view_h / still.height);
+    std::printf("intended path: pan (%g, %g) px/frame, rotation %g deg/frame, zoom %g /frame\n", cfg.pan.x, cfg.pan.y,
+                cfg.rot_rate_deg, cfg.zoom_rate);
+    if (intended_only)
+        std::printf("rendered along the INTENDED path (no shake); seed %llu\n", (unsigned long long)cfg.seed);
+    else
+        std::printf("planted shake (RMS over the clip): x %.3g px, y %.3g px, rotation %.3g deg, zoom %.3g %%; seed %llu\n",
+                    cfg.shake_px, cfg.shake_px, cfg.rot_shake_deg, 100.0 * cfg.zoom_shake,
+                    (unsigned long long)cfg.seed);
+    std::printf("ground-truth residual shake of the rendered path (aeroeval shake's metric, %s window %d): "
+                "%.3f px (x %.3f, y %.3f), corner RMS %.3f px\n",
+                lowPassName(lp.kind), lp.effectiveWindow(), gt.rms, gt.rms_x, gt.rms_y, gt.corner_rms);
+    std::printf("sensor noise sigma %g\n", cfg.noise_sigma);
+    if (auto p = a.get("--path-out")) std::printf("path: %s\n", p->c_str());
+    if (mc.any())
+        std::printf("objects: %d moving vehicles, %d large vehicles, %d people, %d parked vehicles\n", mc.vehicles,
+                    mc.large, mc.people, mc.parked);
+    if (gt_out) std::printf("ground truth (moving objects): %s, %d boxes\n", gt_out->c_str(), rows.movers);
+    if (parked_out) std::printf("parked vehicles: %s, %d boxes\n", parked_out->c_str(), rows.parked);
+}
+
 // "dir/name.mp4" -> "dir/name.part.mp4" (the muxer is chosen from the extension).
 std::string partialName(const std::string& path) {
     const size_t slash = path.find_last_of('/');
@@ -179,50 +251,15 @@ int runSynth(const std::vector<std::string>& argv) {
                   "--rot-shake", "--zoom-shake", "--pan", "--rot", "--zoom", "--noise", "--crf", "--preset",
                   "--vehicles", "--people", "--parked", "--large", "--gt-out", "--parked-out", "--scene"},
                  {"--intended-only", "--quiet"});
-    if (!a.positional().empty()) throw UsageError("unexpected argument '" + a.positional()[0] + "'");
-    const auto image = a.get("--image");
-    if (!image) throw UsageError("--image is required");
-    auto out = a.get("-o");
-    if (!out) out = a.get("--output");
-    if (!out) throw UsageError("-o OUT.mp4 is required");
-    if (media::output_format_for(*out).empty())
-        throw UsageError("cannot tell the container from the output name '" + *out + "' (use .mp4, .mkv, .mov)");
+    const SynthFiles files = parseSynthFiles(a);
+    const std::optional<std::string> image = files.image, out = files.out;
 
     SynthConfig cfg;
     MoverConfig mc;
-    if (auto sc = a.get("--scene")) applyScene(*sc, cfg, mc);
-    if (auto s = a.get("--size")) cfg.size = parseSize(*s);
-    cfg.frames = a.integer("--frames", cfg.frames);
-    cfg.fps = a.num("--fps", cfg.fps);
-    if (auto s = a.get("--seed")) {
-        const long v = parseLong(*s, "--seed");
-        if (v < 0) throw UsageError("--seed must be >= 0");
-        cfg.seed = uint64_t(v);
-    }
-    cfg.shake_px = a.num("--shake", cfg.shake_px);
-    cfg.rot_shake_deg = a.num("--rot-shake", cfg.rot_shake_deg);
-    cfg.zoom_shake = a.num("--zoom-shake", cfg.zoom_shake);
-    if (auto s = a.get("--pan")) cfg.pan = parsePan(*s);
-    cfg.rot_rate_deg = a.num("--rot", cfg.rot_rate_deg);
-    cfg.zoom_rate = a.num("--zoom", cfg.zoom_rate);
-    cfg.noise_sigma = a.num("--noise", cfg.noise_sigma);
-    const int crf = a.integer("--crf", 20);
-    if (crf < 0 || crf > 51) throw UsageError("--crf must be 0..51");
-    if (cfg.frames < 1 || cfg.frames > 1000000) throw UsageError("--frames must be 1..1000000");
-    if (!(cfg.fps > 0.0 && cfg.fps <= 1000.0)) throw UsageError("--fps must be in (0, 1000]");
-    if (cfg.shake_px < 0 || cfg.rot_shake_deg < 0 || cfg.zoom_shake < 0 || cfg.noise_sigma < 0)
-        throw UsageError("shake and noise amplitudes must be >= 0");
-    if (cfg.size.width % 2 || cfg.size.height % 2)
-        std::fprintf(stderr, "aeroeval synth: note: odd frame size, the writer encodes yuv444p\n");
+    int crf = 20;
+    parseConfig(a, cfg, mc, crf);
     const bool intended_only = a.flag("--intended-only");
     const bool quiet = a.flag("--quiet");
-    mc.vehicles = a.integer("--vehicles", mc.vehicles);
-    mc.people = a.integer("--people", mc.people);
-    mc.parked = a.integer("--parked", mc.parked);
-    mc.large = a.integer("--large", mc.large);
-    if (mc.vehicles < 0 || mc.people < 0 || mc.parked < 0 || mc.large < 0 ||
-        mc.vehicles + mc.people + mc.parked + mc.large > 10000)
-        throw UsageError("--vehicles/--people/--parked/--large must be >= 0 (at most 10000 objects)");
 
     const auto t0 = std::chrono::steady_clock::now();
     const cv::Mat still = readStill(*image);
@@ -240,50 +277,11 @@ int runSynth(const std::vector<std::string>& argv) {
         renderer.addLayer(objects);
     }
     const auto gt_out = a.get("--gt-out"), parked_out = a.get("--parked-out");
-    int gt_rows = 0, parked_rows = 0;
-    if (gt_out || parked_out) {
-        std::vector<MotRow> movers, parked;
-        if (objects) {
-            for (int k = 0; k < cfg.frames; ++k)
-                for (const ObjectBox& b : objectBoxes(objects->scene(), mc, rendered[k], cfg.size, k)) {
-                    MotRow r;
-                    r.frame = k + 1;
-                    r.id = b.id;
-                    r.box = cv::Rect2d(b.box.x + 1.0, b.box.y + 1.0, b.box.width, b.box.height);
-                    r.conf = b.parked ? 1.0 : (b.consider ? 1.0 : 0.0);
-                    r.cls = b.kind == ObjectKind::Vehicle ? 3 : 1;
-                    r.visibility = b.visibility;
-                    (b.parked ? parked : movers).push_back(r);
-                }
-        }
-        auto write = [](const std::string& p, const std::vector<MotRow>& rows) {
-            std::ofstream f(p);
-            if (!f) throw InputError("cannot write ground truth '" + p + "'");
-            writeMotGroundTruth(f, rows);
-            f.close();
-            if (!f) throw InputError("cannot write ground truth '" + p + "'");
-        };
-        if (gt_out) write(*gt_out, movers);
-        if (parked_out) write(*parked_out, parked);
-        gt_rows = int(movers.size());
-        parked_rows = int(parked.size());
-    }
+    const TruthCounts rows = writeObjectTruth(objects.get(), mc, rendered, cfg, gt_out, parked_out);
 
-    if (auto p = a.get("--path-out")) {
-        std::ofstream f(*p);
-        if (!f) throw InputError("cannot write path CSV '" + *p + "'");
-        writePathCsv(f, path.truth, path.intended);
-        f.close();
-        if (!f) throw InputError("cannot write path CSV '" + *p + "'");
-    }
+    if (auto p = a.get("--path-out")) writePathFile(*p, path.truth, path.intended);
 
-    media::WriterOptions wo;
-    wo.width = cfg.size.width;
-    wo.height = cfg.size.height;
-    wo.format = media::PixelFormat::BGR24;
-    wo.frame_rate = rationalFps(cfg.fps);
-    wo.time_base = media::Rational{wo.frame_rate.den, wo.frame_rate.num};
-    wo.crf = crf;
+    media::WriterOptions wo = clipWriterOptions(cfg.size, cfg.fps, crf);
     wo.preset = a.str("--preset", "medium");
     const std::string part = partialName(*out);
     try {
@@ -304,35 +302,7 @@ int runSynth(const std::vector<std::string>& argv) {
     const double secs = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     if (quiet) return 0;
 
-    struct stat st {};
-    const double mb = ::stat(out->c_str(), &st) == 0 ? st.st_size / 1e6 : 0.0;
-    LowPassSpec lp;
-    lp.window = defaultWindow(cfg.fps);
-    const ShakeSummary gt = residualShake(rendered, cfg.size, lp);
-    const double view_w = cfg.size.width / path.s0, view_h = cfg.size.height / path.s0;
-    std::printf("aeroeval synth: wrote %s (%dx%d, %d frames, %g fps, crf %d, %.2f MB) in %.1f s\n", out->c_str(),
-                cfg.size.width, cfg.size.height, cfg.frames, cfg.fps, crf, mb, secs);
-    std::printf("still: %s %dx%d; view scale %.4f frame px per still px (a frame sees %.0f%% x %.0f%% of the still)\n",
-                image->c_str(), still.cols, still.rows, path.s0, 100.0 * view_w / still.cols,
-                100.0 * view_h / still.rows);
-    std::printf("intended path: pan (%g, %g) px/frame, rotation %g deg/frame, zoom %g /frame\n", cfg.pan.x, cfg.pan.y,
-                cfg.rot_rate_deg, cfg.zoom_rate);
-    if (intended_only)
-        std::printf("rendered along the INTENDED path (no shake); seed %llu\n", (unsigned long long)cfg.seed);
-    else
-        std::printf("planted shake (RMS over the clip): x %.3g px, y %.3g px, rotation %.3g deg, zoom %.3g %%; seed %llu\n",
-                    cfg.shake_px, cfg.shake_px, cfg.rot_shake_deg, 100.0 * cfg.zoom_shake,
-                    (unsigned long long)cfg.seed);
-    std::printf("ground-truth residual shake of the rendered path (aeroeval shake's metric, %s window %d): "
-                "%.3f px (x %.3f, y %.3f), corner RMS %.3f px\n",
-                lowPassName(lp.kind), lp.effectiveWindow(), gt.rms, gt.rms_x, gt.rms_y, gt.corner_rms);
-    std::printf("sensor noise sigma %g\n", cfg.noise_sigma);
-    if (auto p = a.get("--path-out")) std::printf("path: %s\n", p->c_str());
-    if (mc.any())
-        std::printf("objects: %d moving vehicles, %d large vehicles, %d people, %d parked vehicles\n", mc.vehicles,
-                    mc.large, mc.people, mc.parked);
-    if (gt_out) std::printf("ground truth (moving objects): %s, %d boxes\n", gt_out->c_str(), gt_rows);
-    if (parked_out) std::printf("parked vehicles: %s, %d boxes\n", parked_out->c_str(), parked_rows);
+    printSummary(a, *image, *out, still.size(), cfg, mc, path, rendered, crf, rows, secs, intended_only);
     return 0;
 }
 

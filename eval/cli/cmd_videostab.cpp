@@ -108,13 +108,7 @@ int runVideostab(const std::vector<std::string>& argv) {
     stab->setBorderMode(border_mode);
     stab->setEstimateTrimRatio(false);
 
-    media::WriterOptions wo;
-    wo.width = info.width;
-    wo.height = info.height;
-    wo.format = media::PixelFormat::BGR24;
-    wo.frame_rate = rationalFps(fps);
-    wo.time_base = media::Rational{wo.frame_rate.den, wo.frame_rate.num};
-    wo.crf = crf;
+    media::WriterOptions wo = clipWriterOptions(cv::Size(info.width, info.height), fps, crf);
     wo.preset = a.str("--preset", "medium");
     // "dir/name.mp4" -> "dir/name.part.mp4" (the muxer follows the extension).
     std::string part = out + ".part";

@@ -53,4 +53,7 @@ private:
     std::vector<std::pair<std::string, std::string>> items_;
 };
 
+// Writes j to `path`, or to stdout for "-" (json.cpp); throws InputError.
+void writeJson(const JsonObject& j, const std::string& path);
+
 }  // namespace aeroeval::cli

@@ -10,6 +10,8 @@
 // Detection scores come from detection.hpp.
 #pragma once
 
+#include "args.hpp"
+
 #include "aeroeval/detection.hpp"
 #include "aeroeval/liu.hpp"
 #include "aeroeval/lowpass.hpp"
@@ -37,6 +39,10 @@ struct MetricsOptions {
     bool progress = false;          // a progress line on stderr
     std::string label;              // for the progress line
 };
+
+// --threads, --iou and --sift-features, as `metrics` and `compare` take them
+// (metrics_options.cpp); throws UsageError.
+MetricsOptions parseMetricsOptions(const Args& a);
 
 enum class VideoRole {
     Standalone,  // no original: real picture from pixels (flat dark border regions)

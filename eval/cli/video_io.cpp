@@ -62,4 +62,15 @@ media::Rational rationalFps(double fps) {
     return {int(std::lround(fps * 1000.0)), 1000};
 }
 
+media::WriterOptions clipWriterOptions(cv::Size size, double fps, int crf) {
+    media::WriterOptions wo;
+    wo.width = size.width;
+    wo.height = size.height;
+    wo.format = media::PixelFormat::BGR24;
+    wo.frame_rate = rationalFps(fps);
+    wo.time_base = media::Rational{wo.frame_rate.den, wo.frame_rate.num};
+    wo.crf = crf;
+    return wo;
+}
+
 }  // namespace aeroeval::cli

@@ -40,4 +40,8 @@ cv::Mat readStill(const std::string& path);
 // A frame rate as a rational (30 -> 30/1, 29.97 -> 30000/1001, else /1000).
 media::Rational rationalFps(double fps);
 
+// H.264 (libx264) at `crf` from BGR frames, frame k at time k / fps; the
+// preset is the caller's.
+media::WriterOptions clipWriterOptions(cv::Size size, double fps, int crf);
+
 }  // namespace aeroeval::cli
