@@ -14,10 +14,10 @@ add_library(aerostab_eval STATIC
   src/flow_refine.cpp
   src/frame_motion.cpp
   src/homography_fit.cpp
-  src/hungarian.cpp
   src/liu.cpp
   src/lowpass.cpp
   src/mot.cpp
+  src/mover_looks.cpp
   src/movers.cpp
   src/path_csv.cpp
   src/picture_mask.cpp
@@ -34,6 +34,8 @@ target_include_directories(aerostab_eval PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/incl
 target_include_directories(aerostab_eval SYSTEM PUBLIC ${OpenCV_INCLUDE_DIRS})
 target_link_libraries(aerostab_eval PUBLIC
   opencv_core opencv_imgproc opencv_features2d opencv_calib3d opencv_video)
+# core's Hungarian assignment and box IoU (detection.cpp): one of each in the project.
+target_link_libraries(aerostab_eval PRIVATE aerostab_core)
 target_compile_features(aerostab_eval PUBLIC cxx_std_17)
 
 if(TARGET aerostab_media)
@@ -42,11 +44,26 @@ if(TARGET aerostab_media)
     cli/args.cpp
     cli/cmd_synth.cpp
     cli/cmd_synth3d.cpp
+    cli/synth_io.cpp
     cli/cmd_shake.cpp
     cli/cmd_metrics.cpp
     cli/cmd_compare.cpp
+    cli/compare/clip_run.cpp
+    cli/compare/clips.cpp
+    cli/compare/psnr_plot.cpp
+    cli/compare/report.cpp
+    cli/compare/shell.cpp
+    cli/compare/system_after.cpp
+    cli/compare/system_aerostab.cpp
+    cli/compare/system_deshake.cpp
+    cli/compare/system_opencv.cpp
+    cli/compare/system_original.cpp
+    cli/compare/system_runner.cpp
+    cli/compare/system_vidstab.cpp
     cli/cmd_videostab.cpp
+    cli/json.cpp
     cli/metrics_engine.cpp
+    cli/metrics_options.cpp
     cli/video_io.cpp
     cli/view_path_measure.cpp
   )
