@@ -16,7 +16,18 @@ add_library(aerostab_core STATIC
   src/planar.cpp
   src/assignment.cpp
   src/region_clustering.cpp
+  src/box_geometry.cpp
+  src/ground_map.cpp
   src/kalman_tracker.cpp
+  src/association.cpp
+  src/crossings.cpp
+  src/track_lifecycle.cpp
+  src/offline_stitching.cpp
+  src/backfill.cpp
+  src/robust_statistics.cpp
+  src/residual_scoring.cpp
+  src/frame_difference.cpp
+  src/region_building.cpp
   src/moving_objects.cpp
   src/parallax.cpp
   src/point_tracker.cpp

@@ -57,10 +57,15 @@
 #pragma once
 
 #include <cstdint>
+#include <optional>
 #include <vector>
 
 #include <Eigen/Core>
 #include <opencv2/core.hpp>
+
+#include "aerostab/box_geometry.hpp"
+#include "aerostab/ground_map.hpp"
+#include "aerostab/track_record.hpp"
 
 namespace aerostab {
 
@@ -105,6 +110,10 @@ struct TrackerParams {
     int backfill = 30;
 };
 
+// Measurement noise (std, px) of the centre of a w x h box: localisation
+// gets worse with size.
+double centre_sigma(const TrackerParams& p, double w, double h);
+
 struct TrackDetection {
     cv::Rect2d box;             // analysis px, current frame
     double confidence = 0.5;    // 0..1
@@ -128,18 +137,6 @@ struct TrackView {
     double travel = 0.0;    // ground distance between the start and the end so far (see travel())
 };
 
-struct TrackPoint {
-    int64_t frame = 0;
-    cv::Rect2d box;          // analysis px of that frame
-    double confidence = 0.0;
-    bool measured = false;   // false: coasted (the prediction)
-};
-
-struct FinishedTrack {
-    int id = 0;
-    std::vector<TrackPoint> points;  // consecutive frames, first and last measured
-};
-
 class MultiTracker {
 public:
     explicit MultiTracker(const TrackerParams& p);
@@ -156,7 +153,8 @@ public:
     void update(const std::vector<TrackDetection>& detections);
     // Tracks in the current frame (predicted before update(), corrected after).
     std::vector<TrackView> tracks() const;
-    // Ends every live track; returns all reportable tracks in id order.
+    // Ends every live track; returns all reportable tracks in id order
+    // (offline_stitching.hpp, then backfill.hpp).
     std::vector<FinishedTrack> finish();
     const TrackerParams& params() const { return p_; }
     // The frame (analysis px) the boxes live in; backfill needs it (no backfill without).
@@ -173,37 +171,54 @@ private:
         bool confirmed = false, measured = false;
         int since_keypoints = 0;
         int occluded = 0;  // consecutive frames inside a merged detection
-        int64_t last_occluded = -1;  // the last frame it was (-1: never)
+        std::optional<int64_t> last_occluded;  // the last frame it was
         bool scan_born = false;  // started by a detection without keypoints, none joined yet
-        int absorbed_by = 0;     // key of the track that absorbed this one as its fragment
+        // Set when another track (this key) took it over as its duplicate or
+        // fragment: it ends in this frame's update.
+        std::optional<int> absorbed_by;
         std::vector<TrackPoint> points;
         std::vector<cv::Point2d> point_ground;  // box centre over the ground, per point
         std::vector<cv::Point2d> ground;        // the same, measured points only
     };
-    struct Done {
-        int id = 0, key = 0, absorbed_by = 0;
-        std::vector<TrackPoint> points;
-        std::vector<cv::Point2d> ground;  // per point
+    // Detections that hold two or more confirmed tracks moving differently
+    // (crossings.cpp).
+    struct Crossings {
+        std::vector<char> merged;                // per detection
+        std::vector<std::vector<int>> covered_by;  // per track: the detections covering it
+        std::vector<int> dominant;               // per detection: the track it still measures (-1: none)
     };
+
+    // The Kalman filter (kalman_tracker.cpp).
     cv::Rect2d box_of(const Track& t) const;
     void correct(Track& t, const TrackDetection& d);
+    // Association (association.cpp): per track the detection it takes (-1: none).
+    std::vector<int> associate(const std::vector<TrackDetection>& dets) const;
+    double association_cost(const Track& t, const TrackDetection& d) const;
+    // Crossings (crossings.cpp).
+    Crossings find_crossings(const std::vector<TrackDetection>& dets) const;
+    // Whether track i coasts through this frame instead of taking its match.
+    bool coasts(int i, const std::vector<TrackDetection>& dets, const std::vector<int>& match, const Crossings& c);
+    bool recently_occluded(const Track& t) const;
+    // Life of a track (track_lifecycle.cpp).
+    void measure(Track& t, const TrackDetection* d);
+    void start_tracks(const std::vector<TrackDetection>& dets, const std::vector<char>& taken);
+    void absorb_duplicates();
+    void record_and_retire();
     void retire(Track& t);
-    static double travel(const std::vector<cv::Point2d>& measured_ground);
-    cv::Point2d to_ground(int64_t frame, cv::Point2d p) const;
-    cv::Point2d from_ground(int64_t frame, cv::Point2d g) const;
 
     TrackerParams p_;
     std::vector<Track> live_;
-    std::vector<Done> done_;
-    int64_t frame_ = -1, first_frame_ = -1;
-    std::vector<cv::Matx33d> ground_from_frame_;  // per frame since first_frame_
+    std::vector<EndedTrack> done_;
+    int64_t frame_ = -1;
+    GroundMap ground_;
     int next_key_ = 1, next_id_ = 1;
-    cv::Matx33d ground_from_cur_ = cv::Matx33d::eye();
     cv::Size frame_size_;
-    void backfill(std::vector<FinishedTrack>& out, const std::vector<std::vector<std::pair<int64_t, cv::Point2d>>>& measured) const;
 };
 
-// Intersection over union of two boxes (0 when either is empty).
-double box_iou(const cv::Rect2d& a, const cv::Rect2d& b);
+// Velocities within max(0.3 px/frame, 30 %): one object, or objects moving together.
+bool moving_alike(const Eigen::Vector2d& va, const Eigen::Vector2d& vb);
+// Clearly different velocities (apart by >= max(0.5 px/frame, half the
+// faster one)): two objects crossing, not fragments of one with noisy velocities.
+bool moving_apart(const Eigen::Vector2d& va, const Eigen::Vector2d& vb);
 
 }  // namespace aerostab

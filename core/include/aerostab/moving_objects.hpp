@@ -73,10 +73,12 @@
 #include <opencv2/core.hpp>
 
 #include "aerostab/feature_detector.hpp"
+#include "aerostab/frame_difference.hpp"
 #include "aerostab/kalman_tracker.hpp"
 #include "aerostab/matcher.hpp"
 #include "aerostab/parallax.hpp"
 #include "aerostab/region_clustering.hpp"
+#include "aerostab/residual_scoring.hpp"
 #include "aerostab/similarity.hpp"
 
 namespace aerostab {
@@ -185,49 +187,7 @@ public:
     FrameDetections process(int64_t index, const Correspondences& m, const Features& cur, const cv::Mat& gray,
                             const cv::Matx33d& registration, bool motion_ok, const std::vector<uint8_t>& inliers);
     // After the last frame: the reportable tracks.
-    // After the last frame: the reportable tracks.
     std::vector<FinishedTrack> finish() { return tracker_.finish(); }
-
-private:
-    struct Chain {
-        std::vector<cv::Point2d> past;  // position at k-1, k-2, ... in frame k's pixels
-        bool moving = false;
-    };
-    struct Past {
-        cv::Mat gray;       // smoothed, analysis resolution
-        cv::Matx33d to_next = cv::Matx33d::eye(); // this frame -> the next one (pixels)
-    };
-    struct Scored {
-        std::vector<uint8_t> flag;
-        std::vector<double> score;
-        std::vector<cv::Point2d> velocity;
-        std::vector<double> velocity_sigma;
-        std::vector<int> steady;  // longest window passing the steadiness test and tested against a threshold
-        std::vector<double> thresholds;
-        std::vector<uint8_t> parallax;   // per window: the static-world test ran on the across part
-        std::vector<double> along_rate;  // per match: parallax along its epipolar line, px/frame
-    };
-    Scored score(const Correspondences& m, const Features& cur, const cv::Matx33d& A,
-                 const std::vector<uint8_t>& inliers) const;
-    // The static-world test (parallax.hpp) over the residuals e (per match
-    // and window): where an epipole explains a window, `test` becomes the
-    // part across the epipolar lines (and parallax below the ground); a
-    // window whose large residuals none explains is marked in `skip`.
-    // True when some window shows parallax (an epipole explains it).
-    bool static_world_test(const Correspondences& m, const std::vector<cv::Point2d>& e, const std::vector<int>& windows,
-                           const std::vector<uint8_t>& inliers, Scored& s, std::vector<double>& test,
-                           std::vector<uint8_t>& skip) const;
-    // Frame-difference box near `seed` (analysis px); false when nothing
-    // convincing. Pixels inside `others` (other tracked objects) and outside
-    // the seed are not part of it: a neighbour touching the object is not
-    // swallowed into its box.
-    bool diff_box(const cv::Rect2d& seed, double speed, const std::vector<cv::Rect2d>& others, cv::Rect2d& out,
-                  double& strength) const;
-    // Full-frame scan (MovingObjectParams::scan): blobs away from `taken` boxes.
-    void scan_frame(const std::vector<cv::Rect2d>& taken, std::vector<ObjectDetection>& out) const;
-    // Reference frame l back, warped into the current frame (and its validity mask).
-    void warp_reference(int l, const cv::Rect& window, cv::Mat& ref, cv::Mat& valid) const;
-public:
     // A similarity (centred analysis coordinates) as a pixel-coordinate matrix.
     cv::Matx33d pixel(const Similarity& s) const {
         const cv::Matx23d a = s.to_pixel_affine(size_.width, size_.height);
@@ -235,12 +195,18 @@ public:
     }
 
 private:
+    // Frame-difference detections around the predicted tracks nothing fed.
+    void search_tracks(std::vector<ObjectDetection>& dets) const;
+    // The full-frame scan's blobs away from every region, track and parallax.
+    void scan_frame(const Correspondences& m, const ResidualScores& sc, std::vector<ObjectDetection>& dets) const;
+    // The chains of frame k's keypoints, for the next frame.
+    std::vector<KeypointChain> next_chains(const Correspondences& m, const Features& cur, const cv::Matx33d& A,
+                                           const std::vector<uint8_t>& moving) const;
 
     MovingObjectParams p_;
     cv::Size size_;
-    std::vector<Chain> chains_;            // per keypoint of the previous frame
-    std::vector<cv::Point2f> prev_points_; // the previous frame's keypoints
-    std::deque<Past> history_;             // frames k, k-1, ... (front = current)
+    std::vector<KeypointChain> chains_;    // per keypoint of the previous frame
+    FrameHistory history_;                 // the frame difference's frames
     std::vector<cv::Rect2d> memory_;       // object regions of the previous frame
     MultiTracker tracker_;
 };
@@ -271,10 +237,5 @@ private:
     std::unique_ptr<Impl> impl_;
     double fx_ = 1.0, fy_ = 1.0;
 };
-
-// Analysis-pixel box -> frame-pixel box (edge convention).
-inline cv::Rect2d scale_box(const cv::Rect2d& b, double fx, double fy) {
-    return {b.x * fx, b.y * fy, b.width * fx, b.height * fy};
-}
 
 }  // namespace aerostab

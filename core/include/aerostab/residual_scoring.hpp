@@ -1,0 +1,44 @@
+// residual_scoring.hpp — steps 1 and 2 of moving_objects.hpp: the residual
+// motion of every matched keypoint over windows of 1, 2, 4, ...,
+// chain_frames frames, the per-window thresholds ("robust" or "mean" rule),
+// the static-world test (parallax.hpp) and the steadiness test; the result
+// is a score per match (> 1: a moving candidate).
+#pragma once
+
+#include <cstdint>
+#include <vector>
+
+#include <opencv2/core.hpp>
+
+#include "aerostab/feature_detector.hpp"
+#include "aerostab/matcher.hpp"
+
+namespace aerostab {
+
+struct MovingObjectParams;
+
+// A keypoint of the previous frame with the positions it had before.
+struct KeypointChain {
+    std::vector<cv::Point2d> past;  // position at k-1, k-2, ... in frame k's pixels
+    bool moving = false;            // it was a candidate
+};
+
+struct ResidualScores {
+    std::vector<uint8_t> flag;        // per match: a candidate
+    std::vector<double> score;        // per match: residual over threshold, best window
+    std::vector<cv::Point2d> velocity;  // per match: residual px/frame of the longest steady window
+    std::vector<double> velocity_sigma;
+    std::vector<int> steady;  // longest window passing the steadiness test and tested against a threshold
+    std::vector<double> thresholds;  // per window (l = 1, 2, 4, ...); 0 = not tested
+    std::vector<uint8_t> parallax;   // per window: the static-world test ran on the across part
+    std::vector<double> along_rate;  // per match: parallax along its epipolar line, px/frame
+};
+
+// Scores of the matches m (prev -> cur) under the background's registration
+// A (analysis pixels); chains: per keypoint of the previous frame
+// (m.prev_index); inliers: the background's, per match.
+ResidualScores score_residuals(const MovingObjectParams& p, cv::Size analysis_size,
+                               const std::vector<KeypointChain>& chains, const Correspondences& m,
+                               const Features& cur, const cv::Matx33d& A, const std::vector<uint8_t>& inliers);
+
+}  // namespace aerostab
