@@ -5,6 +5,8 @@ add_library(aerostab_core STATIC
   src/ransac.cpp
   src/feature_detector.cpp
   src/matcher.cpp
+  src/frame_preparation.cpp
+  src/motion_exclusion.cpp
   src/analyzer.cpp
   src/analysis_log.cpp
   src/camera_path.cpp

@@ -9,6 +9,8 @@
 #include <opencv2/calib3d.hpp>
 #include <opencv2/imgproc.hpp>
 
+#include "aerostab/box_geometry.hpp"
+#include "aerostab/frame_preparation.hpp"
 #include "aerostab/matcher.hpp"
 
 namespace aerostab {
@@ -78,11 +80,7 @@ Analyzer::Analyzer(const AnalysisParams& params, cv::Size frame_size)
         fallback_detector_ = make_feature_detector(params.detector, params.detector_params);
         if (!fallback_detector_) throw std::invalid_argument("unknown feature detector '" + params.detector + "'");
     }
-    analysis_size_ = frame_size;
-    if (params.analysis_width > 0 && frame_size.width > params.analysis_width) {
-        const double f = double(params.analysis_width) / frame_size.width;
-        analysis_size_ = {params.analysis_width, std::max(1, static_cast<int>(std::lround(frame_size.height * f)))};
-    }
+    analysis_size_ = analysis_size_for(frame_size, params.analysis_width);
     const int n = params.threads > 0 ? params.threads : std::max(1u, std::thread::hardware_concurrency());
     for (int i = 0; i < n; ++i) {
         detectors_.push_back(make_feature_detector(params.detector, params.detector_params));
@@ -90,6 +88,8 @@ Analyzer::Analyzer(const AnalysisParams& params, cv::Size frame_size)
     }
     max_in_flight_ = 2 * static_cast<size_t>(n);
     if (params.detect_objects) objects_ = std::make_unique<MovingObjectDetector>(params.objects, analysis_size_);
+    if (objects_ && params.objects.exclude_moving)
+        exclusion_ = std::make_unique<DetectorMotionExclusion>(*objects_, params.objects.min_background_share);
     for (int i = 0; i < n; ++i) workers_.emplace_back([this, i] { worker(*detectors_[i]); });
 }
 
@@ -143,15 +143,7 @@ void Analyzer::push(const cv::Mat& frame) {
     if (frame.size() != frame_size_ || frame.depth() != CV_8U)
         throw std::invalid_argument("frame does not match the analysis geometry");
     const auto start = std::chrono::steady_clock::now();
-    cv::Mat gray, small;
-    switch (frame.channels()) {
-        case 1: gray = frame; break;
-        case 3: cv::cvtColor(frame, gray, cv::COLOR_BGR2GRAY); break;
-        case 4: cv::cvtColor(frame, gray, cv::COLOR_RGBA2GRAY); break;
-        default: throw std::invalid_argument("unsupported channel count");
-    }
-    if (analysis_size_ != frame_size_) cv::resize(gray, small, analysis_size_, 0, 0, cv::INTER_AREA);
-    else small = gray.clone();  // the caller's buffer is not ours to keep
+    const cv::Mat small = analysis_gray(frame, analysis_size_);
     cv::Mat thumb;
     cv::resize(small, thumb, cv::Size(16, 12), 0, 0, cv::INTER_AREA);
     const double ms = ms_since(start);
@@ -317,6 +309,157 @@ void Analyzer::remember(int64_t index, bool blank, Features cur, TrackFrame trac
     if (lk_) prev_gray_ = gray;
 }
 
+cv::Point2d Analyzer::centre() const {
+    // Centred coordinates: the similarity is estimated about the frame centre.
+    return {(analysis_size_.width - 1) * 0.5, (analysis_size_.height - 1) * 0.5};
+}
+
+Correspondences Analyzer::correspond(const Features& base, bool bridged, bool blank, Features& cur,
+                                     const TrackFrame& track, const cv::Mat& gray) {
+    const StageClock clock(times_.matching);
+    const cv::Point2d ca = centre();
+    Correspondences m;
+    bool full = !lk_;
+    if (lk_) {
+        if (!blank) m = track_into(track, gray, bridged, cur);
+        else cur.keypoints.clear();  // nothing to follow on a blank frame
+    } else if (params_.match_radius > 0.0 && have_last_motion_ && !bridged) {
+        const Similarity back = last_motion_.inverse();
+        m = match_guided(base, cur, params_.ratio, params_.match_radius * analysis_size_.width,
+                         [&](const cv::Point2f& q) {
+                             const cv::Point2d p = back.apply(cv::Point2d(q.x, q.y) - ca) + ca;
+                             return cv::Point2f(static_cast<float>(p.x), static_cast<float>(p.y));
+                         });
+        // A wrong prediction leaves few matches: search everything instead.
+        const size_t enough = std::max<size_t>(4 * static_cast<size_t>(params_.ransac.min_inliers), last_matches_ / 2);
+        full = m.prev.size() < enough;
+    }
+    if (full) m = match_ratio(base, cur, params_.ratio);
+    return m;
+}
+
+namespace {
+
+// Residuals and inliers of every match under `model` (inliers only among the allowed); the inlier count.
+int evaluate(const Similarity& model, const std::vector<cv::Point2d>& src, const std::vector<cv::Point2d>& dst,
+             const std::vector<uint8_t>& allowed, double t2, FrameAnalysis& r) {
+    const size_t n = src.size();
+    r.residuals.assign(n, 0.0);
+    r.inliers.assign(n, 0);
+    int count = 0;
+    for (size_t i = 0; i < n; ++i) {
+        const cv::Point2d e = dst[i] - model.apply(src[i]);
+        r.residuals[i] = std::sqrt(e.dot(e));
+        r.inliers[i] = allowed[i] && e.dot(e) < t2;
+        count += r.inliers[i];
+    }
+    return count;
+}
+
+// RANSAC over the usable matches only.
+RansacResult fit_usable(const MotionModel& model, const std::vector<cv::Point2d>& src,
+                        const std::vector<cv::Point2d>& dst, const std::vector<uint8_t>& usable,
+                        const RansacParams& params) {
+    size_t n_usable = 0;
+    for (auto u : usable) n_usable += u;
+    if (n_usable == src.size()) return ransac_fit(model, src, dst, params);
+    std::vector<cv::Point2d> s2, d2;
+    s2.reserve(n_usable);
+    d2.reserve(n_usable);
+    for (size_t i = 0; i < src.size(); ++i)
+        if (usable[i]) {
+            s2.push_back(src[i]);
+            d2.push_back(dst[i]);
+        }
+    return ransac_fit(model, s2, d2, params);
+}
+
+}  // namespace
+
+cv::Matx33d Analyzer::MotionFit::registration(cv::Point2d ca) const {
+    const cv::Matx33d c = plane.use ? plane.H
+                                    : cv::Matx33d(model.a, -model.b, model.tx, model.b, model.a, model.ty, 0, 0, 1);
+    const cv::Matx33d T(1, 0, ca.x, 0, 1, ca.y, 0, 0, 1), Ti(1, 0, -ca.x, 0, 1, -ca.y, 0, 0, 1);
+    return T * c * Ti;
+}
+
+Analyzer::MotionFit Analyzer::fit_motion(FrameAnalysis& r, const Features& cur, const MotionExclusion& exclusion) {
+    const StageClock clock(times_.ransac);
+    const cv::Point2d ca = centre();
+    const size_t n = r.matches.prev.size();
+    MotionFit f;
+    f.src.resize(n);
+    f.dst.resize(n);
+    for (size_t i = 0; i < n; ++i) {
+        f.src[i] = r.matches.prev[i] - ca;
+        f.dst[i] = r.matches.cur[i] - ca;
+    }
+    f.t2 = chi2_threshold_sq(params_.ransac.alpha, params_.ransac.sigma);
+    // Matches that may be fitted: all of them, or (integrated detection) all
+    // but the moving keypoints and those in remembered object regions, as long
+    // as enough background remains.
+    f.usable = exclusion.fit_mask(r.matches, params_.ransac.min_inliers);
+    size_t n_usable = 0;
+    for (auto u : f.usable) n_usable += u;
+    const RansacResult fit = fit_usable(*model_, f.src, f.dst, f.usable, params_.ransac);
+    f.ok = fit.ok;
+    f.model = fit.model;
+    if (fit.ok || n_usable != n) {
+        f.inliers = evaluate(f.model, f.src, f.dst, f.usable, f.t2, r);
+    } else {  // as RANSAC left it
+        r.inliers = fit.inliers;
+        r.residuals = fit.residuals;
+        f.inliers = fit.inlier_count;
+    }
+    // The background's registration for the detector: the similarity, or
+    // the ground's homography (plane_fit).
+    if (objects_ && fit.ok && registration_ != Registration::Similarity)
+        f.plane = plane_fit(f.src, f.dst, f.usable, std::sqrt(f.t2), f.inliers, nullptr);
+    if (fit.ok) refit_without_moving(r, cur, exclusion, f);
+    return f;
+}
+
+void Analyzer::refit_without_moving(FrameAnalysis& r, const Features& cur, const MotionExclusion& exclusion,
+                                    MotionFit& f) {
+    // Moving candidates under this motion leave the fit; re-fit the rest.
+    const size_t n = f.src.size();
+    for (int round = 0; round < 2; ++round) {
+        const std::vector<uint8_t> cand = exclusion.moving(r.matches, cur, f.registration(centre()),
+                                                           f.plane.use ? f.plane.inliers : r.inliers);
+        std::vector<uint8_t> mask(n, 0), allowed(n, 0);
+        size_t k = 0, changed = 0;
+        for (size_t i = 0; i < n; ++i) {
+            allowed[i] = f.usable[i] && !cand[i];
+            mask[i] = r.inliers[i] && !cand[i];
+            k += mask[i];
+            changed += r.inliers[i] && cand[i];
+        }
+        if (changed == 0 || k < static_cast<size_t>(std::max(params_.ransac.min_inliers, model_->min_samples())))
+            break;
+        Similarity refined;
+        if (!model_->fit_least_squares(f.src, f.dst, mask, refined)) break;
+        f.model = refined;
+        f.inliers = evaluate(f.model, f.src, f.dst, allowed, f.t2, r);
+        if (f.plane.use) f.plane = plane_fit(f.src, f.dst, allowed, std::sqrt(f.t2), f.inliers, &cand);
+    }
+}
+
+void Analyzer::detect(FrameAnalysis& r, int64_t index, const Features& cur, const cv::Mat& gray, bool restart,
+                      const MotionFit* fit, bool good) {
+    if (!objects_) return;
+    const StageClock clock(times_.detection);
+    FrameDetections fd = restart || !fit
+                             ? objects_->process(index, {}, cur, gray, cv::Matx33d::eye(), false, {})
+                             : objects_->process(index, r.matches, cur, gray, fit->registration(centre()), good,
+                                                 fit->plane.use ? fit->plane.inliers : r.inliers);
+    const double fx = double(frame_size_.width) / analysis_size_.width;
+    const double fy = double(frame_size_.height) / analysis_size_.height;
+    r.moving = std::move(fd.candidate);
+    r.thresholds = std::move(fd.thresholds);
+    for (const auto& d : fd.detections) r.detections.push_back(scale_box(d.box, fx, fy));
+    r.tracks = std::move(fd.tracks);
+}
+
 FrameAnalysis Analyzer::estimate(int64_t index, Features cur, TrackFrame track, const cv::Mat& gray,
                                  const cv::Mat& thumb) {
     FrameAnalysis r;
@@ -334,10 +477,7 @@ FrameAnalysis Analyzer::estimate(int64_t index, Features cur, TrackFrame track, 
         r.record.flags = kFlagFirst;
         r.record.confidence = 1.0;
         if (lk_) cur.keypoints = seed_points(track, params_.tracker);
-        if (objects_) {
-            const StageClock clock(times_.detection);
-            r.tracks = objects_->process(index, {}, cur, gray, cv::Matx33d::eye(), false, {}).tracks;
-        }
+        detect(r, index, cur, gray, true, nullptr, false);
         remember(index, blank, std::move(cur), std::move(track), gray, thumb);
         return r;
     }
@@ -345,150 +485,23 @@ FrameAnalysis Analyzer::estimate(int64_t index, Features cur, TrackFrame track, 
     // the motion across the gap is measured (flag "bridge"), not guessed.
     const bool bridged = prev_blank && ref_index_ >= 0 && index - ref_index_ <= params_.max_bridge &&
                          index - ref_index_ > 1;
-    const Features& base = bridged ? ref_ : prev_;
-    // Centre the coordinates: the similarity is estimated about the frame centre.
-    const cv::Point2d ca((analysis_size_.width - 1) * 0.5, (analysis_size_.height - 1) * 0.5);
-    const auto match_start = std::chrono::steady_clock::now();
-    bool full = !lk_;
-    if (lk_) {
-        if (!blank) r.matches = track_into(track, gray, bridged, cur);
-        else cur.keypoints.clear();  // nothing to follow on a blank frame
-    } else if (params_.match_radius > 0.0 && have_last_motion_ && !bridged) {
-        const Similarity back = last_motion_.inverse();
-        r.matches = match_guided(base, cur, params_.ratio, params_.match_radius * analysis_size_.width,
-                                 [&](const cv::Point2f& q) {
-                                     const cv::Point2d p = back.apply(cv::Point2d(q.x, q.y) - ca) + ca;
-                                     return cv::Point2f(static_cast<float>(p.x), static_cast<float>(p.y));
-                                 });
-        // A wrong prediction leaves few matches: search everything instead.
-        const size_t enough = std::max<size_t>(4 * static_cast<size_t>(params_.ransac.min_inliers), last_matches_ / 2);
-        full = r.matches.prev.size() < enough;
-    }
-    if (full) r.matches = match_ratio(base, cur, params_.ratio);
-    times_.matching += ms_since(match_start);
-    const auto fit_start = std::chrono::steady_clock::now();
+    r.matches = correspond(bridged ? ref_ : prev_, bridged, blank, cur, track, gray);
     r.record.matches = static_cast<int>(r.matches.prev.size());
-    const size_t n = r.matches.prev.size();
-
-    std::vector<cv::Point2d> src(n), dst(n);
-    for (size_t i = 0; i < n; ++i) {
-        src[i] = r.matches.prev[i] - ca;
-        dst[i] = r.matches.cur[i] - ca;
-    }
-    const double t2 = chi2_threshold_sq(params_.ransac.alpha, params_.ransac.sigma);
-    const bool integrate = objects_ && params_.objects.exclude_moving && !bridged;
-    // Matches that may be fitted: all of them, or (integrated detection) all
-    // but the moving keypoints and those in remembered object regions, as long
-    // as enough background remains.
-    std::vector<uint8_t> usable(n, 1);
-    if (integrate) {
-        const std::vector<uint8_t> ex = objects_->exclusion(r.matches);
-        size_t kept = 0;
-        for (size_t i = 0; i < n; ++i) kept += !ex[i];
-        if (kept >= std::max<size_t>(static_cast<size_t>(params_.ransac.min_inliers),
-                                     static_cast<size_t>(params_.objects.min_background_share * n)))
-            for (size_t i = 0; i < n; ++i) usable[i] = !ex[i];
-    }
-    RansacResult fit;
-    size_t n_usable = 0;
-    for (auto u : usable) n_usable += u;
-    if (n_usable == n) {
-        fit = ransac_fit(*model_, src, dst, params_.ransac);
-    } else {
-        std::vector<cv::Point2d> s2, d2;
-        s2.reserve(n_usable);
-        d2.reserve(n_usable);
-        for (size_t i = 0; i < n; ++i)
-            if (usable[i]) {
-                s2.push_back(src[i]);
-                d2.push_back(dst[i]);
-            }
-        fit = ransac_fit(*model_, s2, d2, params_.ransac);
-    }
-    Similarity m = fit.model;
-    // Residuals and inliers of every match under m (inliers only among the usable).
-    auto evaluate = [&](const Similarity& model, const std::vector<uint8_t>& allowed) {
-        r.residuals.assign(n, 0.0);
-        r.inliers.assign(n, 0);
-        int count = 0;
-        for (size_t i = 0; i < n; ++i) {
-            const cv::Point2d e = dst[i] - model.apply(src[i]);
-            r.residuals[i] = std::sqrt(e.dot(e));
-            r.inliers[i] = allowed[i] && e.dot(e) < t2;
-            count += r.inliers[i];
-        }
-        return count;
-    };
-    int inlier_count = 0;
-    if (fit.ok || n_usable != n) {
-        inlier_count = evaluate(m, usable);
-    } else {  // as RANSAC left it
-        r.inliers = fit.inliers;
-        r.residuals = fit.residuals;
-        inlier_count = fit.inlier_count;
-    }
-    // The background's registration for the detector: the similarity, or
-    // the ground's homography (plane_fit).
-    auto to_pixels = [&](const cv::Matx33d& c) {
-        const cv::Matx33d T(1, 0, ca.x, 0, 1, ca.y, 0, 0, 1), Ti(1, 0, -ca.x, 0, 1, -ca.y, 0, 0, 1);
-        return T * c * Ti;
-    };
-    auto sim3 = [](const Similarity& q) { return cv::Matx33d(q.a, -q.b, q.tx, q.b, q.a, q.ty, 0, 0, 1); };
-    PlaneFit plane;
-    if (objects_ && fit.ok && registration_ != Registration::Similarity)
-        plane = plane_fit(src, dst, usable, std::sqrt(t2), inlier_count, nullptr);
-    auto registration = [&]() { return to_pixels(plane.use ? plane.H : sim3(m)); };
-    auto detector_inliers = [&]() -> const std::vector<uint8_t>& { return plane.use ? plane.inliers : r.inliers; };
-    if (integrate && fit.ok) {
-        // Moving candidates under this motion leave the fit; re-fit the rest.
-        for (int round = 0; round < 2; ++round) {
-            const std::vector<uint8_t> cand = objects_->candidates(r.matches, cur, registration(), detector_inliers());
-            std::vector<uint8_t> mask(n, 0), allowed(n, 0);
-            size_t k = 0, changed = 0;
-            for (size_t i = 0; i < n; ++i) {
-                allowed[i] = usable[i] && !cand[i];
-                mask[i] = r.inliers[i] && !cand[i];
-                k += mask[i];
-                changed += r.inliers[i] && cand[i];
-            }
-            if (changed == 0 || k < static_cast<size_t>(std::max(params_.ransac.min_inliers, model_->min_samples())))
-                break;
-            Similarity refined;
-            if (!model_->fit_least_squares(src, dst, mask, refined)) break;
-            m = refined;
-            inlier_count = evaluate(m, allowed);
-            if (plane.use) plane = plane_fit(src, dst, allowed, std::sqrt(t2), inlier_count, &cand);
-        }
-    }
-    r.record.inliers = inlier_count;
-    times_.ransac += ms_since(fit_start);
-    const bool ok = fit.ok && inlier_count >= std::max(params_.ransac.min_inliers, model_->min_samples());
-
-    // Back to full resolution: scale and angle do not change, translation does.
-    const double fx = double(frame_size_.width) / analysis_size_.width;
-    const double fy = double(frame_size_.height) / analysis_size_.height;
-    const double s = m.scale(), a = m.angle(), tx = m.tx * fx, ty = m.ty * fy;
-    const bool plausible = std::fabs(s - 1.0) <= params_.max_scale_change && std::fabs(a) <= params_.max_rotation &&
-                           std::fabs(tx) <= params_.max_shift * frame_size_.width &&
-                           std::fabs(ty) <= params_.max_shift * frame_size_.height;
-    const bool good = ok && plausible && !blank;
+    // Bridged matches start from an older frame: nothing is left out, and the
+    // detector's chains restart.
+    const MotionExclusion& exclusion = bridged || !exclusion_ ? static_cast<const MotionExclusion&>(no_exclusion_)
+                                                              : *exclusion_;
+    const MotionFit fit = fit_motion(r, cur, exclusion);
+    r.record.inliers = fit.inliers;
+    const bool ok = fit.ok && fit.inliers >= std::max(params_.ransac.min_inliers, model_->min_samples());
+    const bool good = ok && plausible(fit.model) && !blank;
     // A textured frame that matches nothing in a textured frame before it,
     // and looks different, starts another scene: pass 2 restarts the path.
     // (After blank frames: against the last frame with texture.)
     const cv::Mat& before = prev_blank ? ref_thumb_ : prev_thumb;
     const bool cut = !ok && !blank && params_.cut_similarity > 0.0 && !before.empty() &&
                      thumb_correlation(before, thumb) < params_.cut_similarity;
-    if (objects_) {
-        const StageClock clock(times_.detection);
-        // Bridged matches start from an older frame: the detector's chains restart.
-        FrameDetections fd = bridged ? objects_->process(index, {}, cur, gray, cv::Matx33d::eye(), false, {})
-                                     : objects_->process(index, r.matches, cur, gray, registration(), good,
-                                                         detector_inliers());
-        r.moving = std::move(fd.candidate);
-        r.thresholds = std::move(fd.thresholds);
-        for (const auto& d : fd.detections) r.detections.push_back(scale_box(d.box, fx, fy));
-        r.tracks = std::move(fd.tracks);
-    }
+    detect(r, index, cur, gray, bridged, &fit, good);
     remember(index, blank, std::move(cur), std::move(track), gray, thumb);
     if (cut) {
         r.record.flags |= kFlagCut;
@@ -504,18 +517,34 @@ FrameAnalysis Analyzer::estimate(int64_t index, Features cur, TrackFrame track, 
     }
     if (bridged) r.record.flags |= kFlagBridge;
     else {
-        last_motion_ = m;
+        last_motion_ = fit.model;
         have_last_motion_ = true;
         last_matches_ = r.record.matches;
     }
-    r.record.scale = s;
-    r.record.angle = a;
-    r.record.tx = tx;
-    r.record.ty = ty;
-    // Share of matches that agree, damped when there are few of them in absolute terms.
-    const double ratio = double(inlier_count) / std::max(1, r.record.matches);
-    r.record.confidence = std::clamp(ratio * std::min(1.0, inlier_count / 40.0), 0.0, 1.0);
+    record_motion(fit.model, fit.inliers, r.record);
     return r;
+}
+
+bool Analyzer::plausible(const Similarity& m) const {
+    // Back to full resolution: scale and angle do not change, translation does.
+    const double fx = double(frame_size_.width) / analysis_size_.width;
+    const double fy = double(frame_size_.height) / analysis_size_.height;
+    return std::fabs(m.scale() - 1.0) <= params_.max_scale_change && std::fabs(m.angle()) <= params_.max_rotation &&
+           std::fabs(m.tx * fx) <= params_.max_shift * frame_size_.width &&
+           std::fabs(m.ty * fy) <= params_.max_shift * frame_size_.height;
+}
+
+void Analyzer::record_motion(const Similarity& m, int inlier_count, FrameRecord& rec) const {
+    // Back to full resolution: scale and angle do not change, translation does.
+    const double fx = double(frame_size_.width) / analysis_size_.width;
+    const double fy = double(frame_size_.height) / analysis_size_.height;
+    rec.scale = m.scale();
+    rec.angle = m.angle();
+    rec.tx = m.tx * fx;
+    rec.ty = m.ty * fy;
+    // Share of matches that agree, damped when there are few of them in absolute terms.
+    const double ratio = double(inlier_count) / std::max(1, rec.matches);
+    rec.confidence = std::clamp(ratio * std::min(1.0, inlier_count / 40.0), 0.0, 1.0);
 }
 
 std::vector<std::vector<ObjectRecord>> Analyzer::finish_objects(int64_t frame_count) {

@@ -8,6 +8,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include "aerostab/box_geometry.hpp"
+#include "aerostab/frame_preparation.hpp"
 #include "aerostab/motion_model.hpp"
 #include "aerostab/ransac.hpp"
 #include "aerostab/region_building.hpp"
@@ -276,15 +277,7 @@ StabilizedObjectDetector::~StabilizedObjectDetector() = default;
 void StabilizedObjectDetector::push(const cv::Mat& frame, int64_t index) {
     Impl& s = *impl_;
     if (frame.size() != s.frame_size || frame.depth() != CV_8U) throw std::invalid_argument("frame does not match");
-    cv::Mat gray, small;
-    switch (frame.channels()) {
-        case 1: gray = frame; break;
-        case 3: cv::cvtColor(frame, gray, cv::COLOR_BGR2GRAY); break;
-        case 4: cv::cvtColor(frame, gray, cv::COLOR_RGBA2GRAY); break;
-        default: throw std::invalid_argument("unsupported channel count");
-    }
-    if (s.analysis_size != s.frame_size) cv::resize(gray, small, s.analysis_size, 0, 0, cv::INTER_AREA);
-    else small = gray.clone();
+    const cv::Mat small = analysis_gray(frame, s.analysis_size);
     Features f = s.detector->detect(small);
     Correspondences m;
     Similarity motion;

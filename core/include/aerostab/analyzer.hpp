@@ -1,6 +1,11 @@
 // analyzer.hpp — pass 1: the global motion between each frame and the one
 // before it (paper §4.1): features on a grayscale, optionally downscaled copy,
 // ratio-test matching, RANSAC similarity, least squares on the inliers.
+// A frame's path: frame_preparation.hpp (grey, downscaled; shared with the
+// detection-after-stabilization baseline) -> features (worker threads) ->
+// correspondences -> fit (RANSAC; the moving-object exclusion stage,
+// motion_exclusion.hpp, with a null implementation when detection is off)
+// -> plausibility and cuts -> moving-object detection -> the log's record.
 #pragma once
 
 #include <condition_variable>
@@ -17,6 +22,7 @@
 #include "aerostab/analysis_log.hpp"
 #include "aerostab/feature_detector.hpp"
 #include "aerostab/matcher.hpp"
+#include "aerostab/motion_exclusion.hpp"
 #include "aerostab/motion_model.hpp"
 #include "aerostab/moving_objects.hpp"
 #include "aerostab/point_tracker.hpp"
@@ -155,7 +161,35 @@ private:
                        const std::vector<uint8_t>& allowed, double threshold, int similarity_inliers,
                        const std::vector<uint8_t>* leave_out) const;
     void worker(FeatureDetector& detector);  // owns its detector: detectors are not thread-safe
+    // One frame's estimate, in the caller's thread, in frame order:
+    // correspond -> fit_motion (RANSAC, the exclusion stage, the ground's
+    // homography) -> plausibility and cuts -> detect -> the record.
     FrameAnalysis estimate(int64_t index, Features cur, TrackFrame track, const cv::Mat& gray, const cv::Mat& thumb);
+    struct MotionFit {
+        bool ok = false;        // RANSAC found a model
+        Similarity model;       // centred analysis px
+        int inliers = 0;
+        PlaneFit plane;
+        std::vector<cv::Point2d> src, dst;  // the matches, centred
+        std::vector<uint8_t> usable;        // what the exclusion stage let into the fit
+        double t2 = 0.0;                    // squared inlier threshold
+        // The background's registration for the detector (prev -> cur,
+        // analysis pixels): the similarity, or the ground's homography.
+        cv::Matx33d registration(cv::Point2d centre) const;
+    };
+    cv::Point2d centre() const;  // of the analysis frame
+    // The correspondences with `base` (descriptor matching) or the frame
+    // before (tracking = "lk"); fills cur's points.
+    Correspondences correspond(const Features& base, bool bridged, bool blank, Features& cur, const TrackFrame& track,
+                               const cv::Mat& gray);
+    // Fills r's inliers and residuals.
+    MotionFit fit_motion(FrameAnalysis& r, const Features& cur, const MotionExclusion& exclusion);
+    void refit_without_moving(FrameAnalysis& r, const Features& cur, const MotionExclusion& exclusion, MotionFit& f);
+    // Moving-object detection of the frame (restart: no usable motion from the frame before).
+    void detect(FrameAnalysis& r, int64_t index, const Features& cur, const cv::Mat& gray, bool restart,
+                const MotionFit* fit, bool good);
+    bool plausible(const Similarity& m) const;
+    void record_motion(const Similarity& m, int inlier_count, FrameRecord& rec) const;
     // tracking = "lk": the correspondences with the frame before (or, after
     // blank frames, the last with texture); fills cur's points.
     Correspondences track_into(const TrackFrame& track, const cv::Mat& gray, bool bridged, Features& cur);
@@ -179,6 +213,10 @@ private:
     cv::Mat ref_thumb_;
     int64_t ref_index_ = -1;
     std::unique_ptr<MovingObjectDetector> objects_;
+    // What keeps moving objects out of the fit: the detector's (integrated
+    // detection with exclude_moving), else nothing (also for bridged frames).
+    std::unique_ptr<MotionExclusion> exclusion_;
+    NullMotionExclusion no_exclusion_;
     // tracking = "lk": the frame before's pyramid and grey, the last textured
     // frame's grey (bridges), and a detector for the fallback in this thread.
     bool lk_ = false;
