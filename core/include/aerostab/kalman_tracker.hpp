@@ -54,6 +54,10 @@
 //     and is never reported. Start and end are the mean ground positions of
 //     its first and last measured frames (up to 5 each, a third of them at
 //     most), so jitter of the boxes does not count as travel.
+//
+// Where: the filter in kalman_tracker.cpp, the cost in association.cpp,
+// crossings in crossings.cpp, births, duplicates and retirement in
+// track_lifecycle.cpp; finish() in offline_stitching.hpp and backfill.hpp.
 #pragma once
 
 #include <cstdint>

@@ -5,7 +5,7 @@
 // Per frame k, with the matches k-1 -> k and the estimated global motion M_k
 // (all in analysis pixels):
 //
-// 1. Residual motion. Every matched keypoint carries a short chain of its
+// 1. Residual motion (residual_scoring.hpp). Every matched keypoint carries a short chain of its
 //    earlier positions, each carried into frame k by the global motions. The
 //    residual over l frames is e_l = p_k - M_{k-l -> k}(p_{k-l}): what is left
 //    of the keypoint's motion once the camera's is removed.
@@ -29,7 +29,7 @@
 //    chain is a jump in one half and fails), and e_l / l <= max_speed.
 //    A candidate's velocity is e_l / l of its longest steady window.
 //
-// 3. Regions: candidates are clustered (region_clustering.hpp); a cluster
+// 3. Regions (region_building.hpp): candidates are clustered (region_clustering.hpp); a cluster
 //    with >= min_points candidates, or one candidate steady over a window of
 //    >= single_point_frames scoring >= single_point_score times its
 //    threshold (small objects often have one keypoint) and confirmed by the
@@ -38,7 +38,7 @@
 //    points. Regions smaller than refine_max_size are refined with the
 //    motion-compensated frame difference (below).
 //
-// 4. Frame difference. Frames k-L and k-2L are warped into frame k with the
+// 4. Frame difference (frame_difference.hpp). Frames k-L and k-2L are warped into frame k with the
 //    composed global motions; D = min(|I_k - I_{k-L}|, |I_k - I_{k-2L}|) is
 //    large where frame k differs from *both* references, i.e. on the object's
 //    current position and not on its "ghosts". L = the frames the region needs
@@ -52,7 +52,8 @@
 //
 // 5. Tracking: kalman_tracker.hpp.
 //
-// 6. Integration with the camera estimate (Analyzer): before RANSAC of frame
+// 6. Integration with the camera estimate (Analyzer, through
+//    motion_exclusion.hpp): before RANSAC of frame
 //    k, the matches whose previous keypoint was a candidate in frame k-1, or
 //    lies in a box of a live track (the remembered object regions, grown by
 //    memory_margin), are left out; after RANSAC the candidates of frame k are
