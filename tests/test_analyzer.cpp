@@ -4,6 +4,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include "aerostab/analyzer.hpp"
+#include "aerostab/frame_preparation.hpp"
 
 using namespace aerostab;
 
@@ -81,4 +82,31 @@ TEST(Analyzer, GuidedMatchingAndItsFallback) {
         EXPECT_LT(corner_distance(ra.motion(), m, world.cols, world.rows), 0.3) << "frame " << k;
         EXPECT_GT(rg.inliers, ra.inliers * 9 / 10) << "frame " << k;
     }
+}
+
+// The exclusion stage's null implementation leaves every match in the fit.
+TEST(Analyzer, NullExclusionLeavesNothingOut) {
+    Correspondences m;
+    for (int i = 0; i < 5; ++i) {
+        m.prev.emplace_back(float(i), 0.f);
+        m.cur.emplace_back(float(i) + 1.f, 0.f);
+        m.prev_index.push_back(i);
+        m.cur_index.push_back(i);
+    }
+    const NullMotionExclusion none;
+    EXPECT_EQ(none.fit_mask(m, 3), std::vector<uint8_t>(5, 1));
+    EXPECT_EQ(none.moving(m, Features{}, cv::Matx33d::eye(), std::vector<uint8_t>(5, 1)), std::vector<uint8_t>(5, 0));
+}
+
+// Frame preparation: the analysis size keeps the aspect ratio, grey is a copy.
+TEST(Analyzer, FramePreparation) {
+    EXPECT_EQ(analysis_size_for({1920, 1080}, 480), cv::Size(480, 270));
+    EXPECT_EQ(analysis_size_for({400, 300}, 480), cv::Size(400, 300));
+    EXPECT_EQ(analysis_size_for({1920, 1080}, 0), cv::Size(1920, 1080));
+    cv::Mat bgr(8, 8, CV_8UC3, cv::Scalar(10, 20, 30));
+    const cv::Mat g = analysis_gray(bgr, bgr.size());
+    EXPECT_EQ(g.type(), CV_8UC1);
+    EXPECT_NE(g.data, bgr.data);
+    EXPECT_EQ(analysis_gray(bgr, {4, 4}).size(), cv::Size(4, 4));
+    EXPECT_THROW(analysis_gray(cv::Mat(8, 8, CV_8UC2), {8, 8}), std::invalid_argument);
 }

@@ -16,6 +16,7 @@
 #include "aerostab/analyzer.hpp"
 #include "aerostab/assignment.hpp"
 #include "aerostab/border_filler.hpp"
+#include "aerostab/box_geometry.hpp"
 #include "aerostab/compensator.hpp"
 #include "aerostab/kalman_tracker.hpp"
 #include "aerostab/moving_objects.hpp"
@@ -90,6 +91,27 @@ TrackDetection det_at(double cx, double cy, double w = 8, double h = 8) {
     return d;
 }
 }  // namespace
+
+TEST(BoxGeometry, OverlapIouAndTravel) {
+    const cv::Rect2d a(0, 0, 4, 4), b(2, 2, 4, 4), far(10, 10, 2, 2);
+    EXPECT_DOUBLE_EQ(box_iou(a, b), 4.0 / 28.0);
+    EXPECT_DOUBLE_EQ(box_iou(a, far), 0.0);
+    EXPECT_DOUBLE_EQ(box_iou(a, cv::Rect2d(1, 1, 0, 3)), 0.0);
+    EXPECT_DOUBLE_EQ(overlap_of_smaller(a, b), 0.25);
+    EXPECT_DOUBLE_EQ(overlap_by_spans(a, b), 0.25);
+    EXPECT_DOUBLE_EQ(overlap_by_spans(a, far), 0.0);
+    EXPECT_EQ(unite(a, far), cv::Rect2d(0, 0, 12, 12));
+    EXPECT_EQ(grow(a, 1.0), cv::Rect2d(-1, -1, 6, 6));
+    EXPECT_TRUE(inside(a, {4.0, 4.0}));
+    EXPECT_FALSE(inside(a, {4.01, 2.0}));
+    // Pixel centres 0.5 .. 3.5 of a 4 px box, in a window starting at (1, 1).
+    EXPECT_EQ(centres_inside(a, cv::Rect(1, 1, 10, 10)), cv::Rect(0, 0, 3, 3));
+    // Travel: the means of the first and last third (up to 5) of the path.
+    std::vector<cv::Point2d> path;
+    for (int i = 0; i < 9; ++i) path.emplace_back(i, 0.0);
+    EXPECT_DOUBLE_EQ(ground_travel(path), 7.0 - 1.0);
+    EXPECT_DOUBLE_EQ(ground_travel({{1, 1}}), 0.0);
+}
 
 TEST(MultiTracker, OneIdThroughCameraMotionAndShortMisses) {
     TrackerParams p;
