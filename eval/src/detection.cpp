@@ -1,7 +1,7 @@
 #include "aeroeval/detection.hpp"
 
 #include "aerostab/assignment.hpp"
-#include "aerostab/kalman_tracker.hpp"  // box_iou
+#include "aerostab/box_geometry.hpp"
 
 #include <algorithm>
 #include <cmath>

@@ -7,7 +7,7 @@
 #include "aeroeval/mot.hpp"
 
 #include "aerostab/assignment.hpp"
-#include "aerostab/kalman_tracker.hpp"  // box_iou
+#include "aerostab/box_geometry.hpp"
 
 #include <gtest/gtest.h>
 

@@ -5,7 +5,7 @@
 // Per frame k, with the matches k-1 -> k and the estimated global motion M_k
 // (all in analysis pixels):
 //
-// 1. Residual motion. Every matched keypoint carries a short chain of its
+// 1. Residual motion (residual_scoring.hpp). Every matched keypoint carries a short chain of its
 //    earlier positions, each carried into frame k by the global motions. The
 //    residual over l frames is e_l = p_k - M_{k-l -> k}(p_{k-l}): what is left
 //    of the keypoint's motion once the camera's is removed.
@@ -29,7 +29,7 @@
 //    chain is a jump in one half and fails), and e_l / l <= max_speed.
 //    A candidate's velocity is e_l / l of its longest steady window.
 //
-// 3. Regions: candidates are clustered (region_clustering.hpp); a cluster
+// 3. Regions (region_building.hpp): candidates are clustered (region_clustering.hpp); a cluster
 //    with >= min_points candidates, or one candidate steady over a window of
 //    >= single_point_frames scoring >= single_point_score times its
 //    threshold (small objects often have one keypoint) and confirmed by the
@@ -38,7 +38,7 @@
 //    points. Regions smaller than refine_max_size are refined with the
 //    motion-compensated frame difference (below).
 //
-// 4. Frame difference. Frames k-L and k-2L are warped into frame k with the
+// 4. Frame difference (frame_difference.hpp). Frames k-L and k-2L are warped into frame k with the
 //    composed global motions; D = min(|I_k - I_{k-L}|, |I_k - I_{k-2L}|) is
 //    large where frame k differs from *both* references, i.e. on the object's
 //    current position and not on its "ghosts". L = the frames the region needs
@@ -52,7 +52,8 @@
 //
 // 5. Tracking: kalman_tracker.hpp.
 //
-// 6. Integration with the camera estimate (Analyzer): before RANSAC of frame
+// 6. Integration with the camera estimate (Analyzer, through
+//    motion_exclusion.hpp): before RANSAC of frame
 //    k, the matches whose previous keypoint was a candidate in frame k-1, or
 //    lies in a box of a live track (the remembered object regions, grown by
 //    memory_margin), are left out; after RANSAC the candidates of frame k are
@@ -73,10 +74,12 @@
 #include <opencv2/core.hpp>
 
 #include "aerostab/feature_detector.hpp"
+#include "aerostab/frame_difference.hpp"
 #include "aerostab/kalman_tracker.hpp"
 #include "aerostab/matcher.hpp"
 #include "aerostab/parallax.hpp"
 #include "aerostab/region_clustering.hpp"
+#include "aerostab/residual_scoring.hpp"
 #include "aerostab/similarity.hpp"
 
 namespace aerostab {
@@ -183,49 +186,7 @@ public:
     FrameDetections process(int64_t index, const Correspondences& m, const Features& cur, const cv::Mat& gray,
                             const cv::Matx33d& registration, bool motion_ok, const std::vector<uint8_t>& inliers);
     // After the last frame: the reportable tracks.
-    // After the last frame: the reportable tracks.
     std::vector<FinishedTrack> finish() { return tracker_.finish(); }
-
-private:
-    struct Chain {
-        std::vector<cv::Point2d> past;  // position at k-1, k-2, ... in frame k's pixels
-        bool moving = false;
-    };
-    struct Past {
-        cv::Mat gray;       // smoothed, analysis resolution
-        cv::Matx33d to_next = cv::Matx33d::eye(); // this frame -> the next one (pixels)
-    };
-    struct Scored {
-        std::vector<uint8_t> flag;
-        std::vector<double> score;
-        std::vector<cv::Point2d> velocity;
-        std::vector<double> velocity_sigma;
-        std::vector<int> steady;  // longest window passing the steadiness test and tested against a threshold
-        std::vector<double> thresholds;
-        std::vector<uint8_t> parallax;   // per window: the static-world test ran on the across part
-        std::vector<double> along_rate;  // per match: parallax along its epipolar line, px/frame
-    };
-    Scored score(const Correspondences& m, const Features& cur, const cv::Matx33d& A,
-                 const std::vector<uint8_t>& inliers) const;
-    // The static-world test (parallax.hpp) over the residuals e (per match
-    // and window): where an epipole explains a window, `test` becomes the
-    // part across the epipolar lines (and parallax below the ground); a
-    // window whose large residuals none explains is marked in `skip`.
-    // True when some window shows parallax (an epipole explains it).
-    bool static_world_test(const Correspondences& m, const std::vector<cv::Point2d>& e, const std::vector<int>& windows,
-                           const std::vector<uint8_t>& inliers, Scored& s, std::vector<double>& test,
-                           std::vector<uint8_t>& skip) const;
-    // Frame-difference box near `seed` (analysis px); false when nothing
-    // convincing. Pixels inside `others` (other tracked objects) and outside
-    // the seed are not part of it: a neighbour touching the object is not
-    // swallowed into its box.
-    bool diff_box(const cv::Rect2d& seed, double speed, const std::vector<cv::Rect2d>& others, cv::Rect2d& out,
-                  double& strength) const;
-    // Full-frame scan (MovingObjectParams::scan): blobs away from `taken` boxes.
-    void scan_frame(const std::vector<cv::Rect2d>& taken, std::vector<ObjectDetection>& out) const;
-    // Reference frame l back, warped into the current frame (and its validity mask).
-    void warp_reference(int l, const cv::Rect& window, cv::Mat& ref, cv::Mat& valid) const;
-public:
     // A similarity (centred analysis coordinates) as a pixel-coordinate matrix.
     cv::Matx33d pixel(const Similarity& s) const {
         const cv::Matx23d a = s.to_pixel_affine(size_.width, size_.height);
@@ -233,12 +194,18 @@ public:
     }
 
 private:
+    // Frame-difference detections around the predicted tracks nothing fed.
+    void search_tracks(std::vector<ObjectDetection>& dets) const;
+    // The full-frame scan's blobs away from every region, track and parallax.
+    void scan_frame(const Correspondences& m, const ResidualScores& sc, std::vector<ObjectDetection>& dets) const;
+    // The chains of frame k's keypoints, for the next frame.
+    std::vector<KeypointChain> next_chains(const Correspondences& m, const Features& cur, const cv::Matx33d& A,
+                                           const std::vector<uint8_t>& moving) const;
 
     MovingObjectParams p_;
     cv::Size size_;
-    std::vector<Chain> chains_;            // per keypoint of the previous frame
-    std::vector<cv::Point2f> prev_points_; // the previous frame's keypoints
-    std::deque<Past> history_;             // frames k, k-1, ... (front = current)
+    std::vector<KeypointChain> chains_;    // per keypoint of the previous frame
+    FrameHistory history_;                 // the frame difference's frames
     std::vector<cv::Rect2d> memory_;       // object regions of the previous frame
     MultiTracker tracker_;
 };
@@ -269,10 +236,5 @@ private:
     std::unique_ptr<Impl> impl_;
     double fx_ = 1.0, fy_ = 1.0;
 };
-
-// Analysis-pixel box -> frame-pixel box (edge convention).
-inline cv::Rect2d scale_box(const cv::Rect2d& b, double fx, double fy) {
-    return {b.x * fx, b.y * fy, b.width * fx, b.height * fy};
-}
 
 }  // namespace aerostab
