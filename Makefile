@@ -40,12 +40,16 @@ test: build
 # clip, whose decode -> plugin -> encode loop the host tests run under ASan on
 # damaged, audio and odd-size inputs).
 SAN_REPORTS = $(CURDIR)/build-asan/sanitizer-reports
+# -O1 -g1 (line tables: enough for the reports' stacks), as the sanitizers'
+# docs suggest: the ASan build of core takes 104 s of CPU instead of 242 s
+# at RelWithDebInfo's -O2 -g, and the CI machine has two cores.
+SAN_OPT = '-DCMAKE_CXX_FLAGS_RELWITHDEBINFO=-O1 -g1 -DNDEBUG' '-DCMAKE_C_FLAGS_RELWITHDEBINFO=-O1 -g1 -DNDEBUG'
 SAN_SKIP = ^(Seeds/ShakyClip[.]DetectsAndTracksMovingObjects/seed[345678]|Scenes/SynthScene|Scenes/DepthScene|StoppingVehicles[.]|DetectionModes[.]|CameraMotion[.]LargeMover|e2e)
 sanitize:
 	rm -rf $(SAN_REPORTS) && mkdir -p $(SAN_REPORTS)
 	@status=0; \
 	ASAN_OPTIONS=log_path=$(SAN_REPORTS)/asan UBSAN_OPTIONS=log_path=$(SAN_REPORTS)/ubsan:print_stacktrace=1 \
-	  $(MAKE) test BUILD=build-asan CMAKE_FLAGS="-DAEROSTAB_SANITIZE=ON -DAEROSTAB_BUILD_BENCH=OFF -DCMAKE_BUILD_TYPE=RelWithDebInfo" \
+	  $(MAKE) test BUILD=build-asan CMAKE_FLAGS="-DAEROSTAB_SANITIZE=ON -DAEROSTAB_BUILD_BENCH=OFF -DCMAKE_BUILD_TYPE=RelWithDebInfo $(SAN_OPT)" \
 	    CTEST_ARGS='-E "$(SAN_SKIP)"' || status=$$?; \
 	if [ -n "$$(ls -A $(SAN_REPORTS))" ]; then \
 	  echo "sanitize: sanitizer reports in $(SAN_REPORTS):"; head -n 60 $(SAN_REPORTS)/*; status=1; fi; \

@@ -17,7 +17,8 @@ build=build-fuzz
 jobs=2  # the CI machine has 2 cores
 
 CC=clang CXX=clang++ cmake -S . -B "$build" -G Ninja -DAEROSTAB_FUZZ=ON -DAEROSTAB_BUILD_TESTS=OFF \
-  -DCMAKE_BUILD_TYPE=RelWithDebInfo >/dev/null
+  -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O1 -g1 -DNDEBUG" \
+  -DCMAKE_C_FLAGS_RELWITHDEBINFO="-O1 -g1 -DNDEBUG" >/dev/null
 nice cmake --build "$build" --target fuzzers -j "$(nproc)"
 
 mapfile -t targets < <(find "$build/fuzz" -maxdepth 1 -type f -name 'fuzz_*' -perm -u+x -printf '%f\n' | sed 's/^fuzz_//' | sort)
