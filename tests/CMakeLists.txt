@@ -6,6 +6,10 @@
 if(AEROSTAB_SANITIZE AND CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
   add_compile_options(-Wno-maybe-uninitialized)
 endif()
+# Helpers several test files share (tests/support/): the plugin loader, the
+# process runner, generated frames and clips.
+include_directories(${CMAKE_CURRENT_SOURCE_DIR}/support)
+
 add_executable(core_tests
   test_similarity.cpp
   test_ransac.cpp

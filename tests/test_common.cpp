@@ -12,6 +12,7 @@
 
 #include "aerostab_common/atomic_file.hpp"
 #include "aerostab_common/paths.hpp"
+#include "file_text.hpp"
 
 using namespace aerostab_common;
 
@@ -32,13 +33,6 @@ int entries(const std::string& dir) {
         ::closedir(d);
     }
     return n;
-}
-
-std::string slurp(const std::string& path) {
-    std::ifstream in(path, std::ios::binary);
-    std::ostringstream s;
-    s << in.rdbuf();
-    return s.str();
 }
 
 }  // namespace
@@ -65,7 +59,7 @@ TEST(AtomicFile, WritesWholeFileAndLeavesNoTemp) {
     const std::string dir = make_dir();
     std::string why;
     ASSERT_TRUE(write_file_atomically(dir + "/log.txt", "hello\n", why)) << why;
-    EXPECT_EQ(slurp(dir + "/log.txt"), "hello\n");
+    EXPECT_EQ(read_text(dir + "/log.txt"), "hello\n");
     EXPECT_EQ(entries(dir), 1);
     std::remove((dir + "/log.txt").c_str());
     ::rmdir(dir.c_str());
@@ -100,7 +94,7 @@ TEST(AtomicFile, PendingFileRemovedUnlessCommitted) {
         std::string why;
         ASSERT_TRUE(f.commit(why)) << why;
     }
-    EXPECT_EQ(slurp(dir + "/v.mp4"), "whole");
+    EXPECT_EQ(read_text(dir + "/v.mp4"), "whole");
     EXPECT_EQ(entries(dir), 1);
     std::remove((dir + "/v.mp4").c_str());
     ::rmdir(dir.c_str());

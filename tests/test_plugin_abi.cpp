@@ -15,6 +15,7 @@
 
 #include "aerostab_plugin.h"
 #include "plugin_loader.hpp"
+#include "textured_world.hpp"
 
 namespace {
 
@@ -23,13 +24,7 @@ struct ShakyClip {
     cv::Mat world;
     std::vector<cv::Point2d> offsets;
     ShakyClip(int n) {
-        world.create(360, 480, CV_8UC3);
-        cv::RNG rng(7);
-        rng.fill(world, cv::RNG::UNIFORM, 0, 255);
-        cv::GaussianBlur(world, world, cv::Size(0, 0), 2.0);
-        for (int i = 0; i < 150; ++i)
-            cv::circle(world, {rng.uniform(0, 480), rng.uniform(0, 360)}, rng.uniform(3, 15),
-                       cv::Scalar(rng.uniform(0, 255), rng.uniform(0, 255), rng.uniform(0, 255)), -1);
+        world = textured_world(360, 480, 7);
         for (int k = 0; k < n; ++k) offsets.emplace_back(4.0 * std::sin(k * 1.9), 3.0 * std::cos(k * 2.3));
     }
     cv::Mat frame(int k) const {

@@ -18,6 +18,7 @@
 #include "aerostab_plugin.h"
 #include "plugin_loader.hpp"
 #include "planar_frames.hpp"
+#include "textured_world.hpp"
 
 namespace {
 
@@ -27,13 +28,7 @@ struct MoverClip {
     cv::Mat world;
     int n;
     explicit MoverClip(int frames) : n(frames) {
-        world.create(360, 480, CV_8UC3);
-        cv::RNG rng(11);
-        rng.fill(world, cv::RNG::UNIFORM, 0, 255);
-        cv::GaussianBlur(world, world, cv::Size(0, 0), 2.0);
-        for (int i = 0; i < 150; ++i)
-            cv::circle(world, {rng.uniform(0, 480), rng.uniform(0, 360)}, rng.uniform(3, 15),
-                       cv::Scalar(rng.uniform(0, 255), rng.uniform(0, 255), rng.uniform(0, 255)), -1);
+        world = textured_world(360, 480, 11);
     }
     cv::Point2d shake(int k) const { return {40 + 3.0 * std::sin(k * 1.3), 50 + 2.5 * std::cos(k * 1.7)}; }
     // Vehicle boxes in world pixels (edge convention).

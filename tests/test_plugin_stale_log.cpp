@@ -16,6 +16,7 @@
 #include "aerostab_plugin.h"
 #include "planar_frames.hpp"
 #include "plugin_loader.hpp"
+#include "file_text.hpp"
 
 namespace {
 
@@ -49,13 +50,6 @@ aerostab_stream_info sized_info(int32_t times) {
     si.struct_size = sizeof si;
     si.times = times;
     return si;
-}
-
-std::string slurp(const std::string& path) {
-    std::ifstream in(path, std::ios::binary);
-    std::ostringstream s;
-    s << in.rdbuf();
-    return s.str();
 }
 
 struct Session {
@@ -117,12 +111,12 @@ std::vector<aerostab_status> render(const std::string& log, int seed, const std:
 
 TEST(PluginStaleLog, PassOneRecordsTimesFingerprintsAndComments) {
     ASSERT_NE(load(), nullptr);
-    const std::string text = slurp(analyse("stale_fields.log", 1));
+    const std::string text = read_text(analyse("stale_fields.log", 1));
     EXPECT_NE(text.find("\nframes 12\ntimes host\n"), std::string::npos) << text;
     EXPECT_NE(text.find("\nframe 3 120 "), std::string::npos) << "the host's time in the time column";
     EXPECT_NE(text.find("\n# host: fed by the test\nfingerprints 8x6 rgb\n"), std::string::npos) << text;
     for (int k = 0; k < N; ++k) EXPECT_NE(text.find("\nfingerprint " + std::to_string(k) + " "), std::string::npos) << k;
-    EXPECT_NE(slurp(analyse("stale_counted.log", 1, AEROSTAB_TIMES_COUNTED)).find("\ntimes counted\n"),
+    EXPECT_NE(read_text(analyse("stale_counted.log", 1, AEROSTAB_TIMES_COUNTED)).find("\ntimes counted\n"),
               std::string::npos);
 }
 
@@ -169,7 +163,7 @@ TEST(PluginStaleLog, AfterAMatchOnlyTheFrameThatDiffersFails) {
 
 TEST(PluginStaleLog, OldLogsWithoutTheFieldsRenderUnchecked) {
     ASSERT_NE(load(), nullptr);
-    std::istringstream lines(slurp(analyse("stale_c.log", 1)));
+    std::istringstream lines(read_text(analyse("stale_c.log", 1)));
     const std::string old_log = std::string(testing::TempDir()) + "stale_old.log";
     {
         std::ofstream out(old_log, std::ios::binary);
@@ -206,7 +200,7 @@ TEST(PluginStaleLog, FindFrameByTime) {
     EXPECT_EQ(s.api->find_frame(s.inst, 0.0, nullptr), AEROSTAB_ERR_INVALID_ARGUMENT);
 
     // Times that do not increase cannot be searched.
-    std::string text = slurp(log);
+    std::string text = read_text(log);
     const size_t p = text.find("\nframe 2 80 ");
     ASSERT_NE(p, std::string::npos);
     text.replace(p, 12, "\nframe 2 40 ");
@@ -248,6 +242,6 @@ TEST(PluginStaleLog, SizedStructsAndHostFlags) {
         ASSERT_EQ(api->analyze_frame(inst, &d), AEROSTAB_OK) << api->last_error(inst);
     }
     ASSERT_EQ(api->end_analysis(inst), AEROSTAB_OK) << api->last_error(inst);
-    EXPECT_NE(slurp(log).find("\ntimes host\n"), std::string::npos);
+    EXPECT_NE(read_text(log).find("\ntimes host\n"), std::string::npos);
     api->destroy(inst);
 }

@@ -201,11 +201,137 @@ std::string format_log(const AnalysisLog& log) {
     return o.str();
 }
 
+namespace {
+
+using Tokens = std::vector<std::string_view>;
+
+void want_fields(const Tokens& t, size_t n, int line_no) {
+    if (t.size() != n)
+        throw LogError(line_no, "'" + std::string(t[0]) + "' needs " + std::to_string(n - 1) + " field(s), has " +
+                                    std::to_string(t.size() - 1));
+}
+
+void parse_frame_record(const Tokens& t, int line_no, AnalysisLog& log) {
+    want_fields(t, 11, line_no);
+    FrameRecord f;
+    f.index = parse_num<int64_t>(t[1], line_no, "frame index");
+    if (f.index != static_cast<int64_t>(log.frames.size()))
+        throw LogError(line_no, "frame " + std::string(t[1]) + " out of order, expected " +
+                                    std::to_string(log.frames.size()));
+    f.time = parse_num<double>(t[2], line_no, "time");
+    f.scale = parse_num<double>(t[3], line_no, "scale");
+    f.angle = parse_num<double>(t[4], line_no, "angle");
+    f.tx = parse_num<double>(t[5], line_no, "tx");
+    f.ty = parse_num<double>(t[6], line_no, "ty");
+    f.matches = parse_num<int>(t[7], line_no, "match count");
+    f.inliers = parse_num<int>(t[8], line_no, "inlier count");
+    f.confidence = parse_num<double>(t[9], line_no, "confidence");
+    f.flags = parse_flags(t[10], line_no);
+    if (!(f.scale > 0.0)) throw LogError(line_no, "scale must be positive");
+    if (f.matches < 0 || f.inliers < 0 || f.inliers > f.matches)
+        throw LogError(line_no, "inconsistent match/inlier counts");
+    if (f.confidence < 0.0 || f.confidence > 1.0) throw LogError(line_no, "confidence outside 0..1");
+    log.frames.push_back(f);
+}
+
+void parse_object_record(const Tokens& t, int line_no, AnalysisLog& log) {
+    want_fields(t, 9, line_no);
+    if (log.frames.empty()) throw LogError(line_no, "'object' before the first 'frame' line");
+    FrameRecord& f = log.frames.back();
+    const int64_t idx = parse_num<int64_t>(t[1], line_no, "object frame index");
+    if (idx != f.index)
+        throw LogError(line_no, "object of frame " + std::string(t[1]) + " after the line of frame " +
+                                    std::to_string(f.index));
+    ObjectRecord b;
+    b.track_id = parse_num<int>(t[2], line_no, "track id");
+    if (b.track_id < 1) throw LogError(line_no, "track id must be >= 1");
+    for (const auto& o : f.objects)
+        if (o.track_id == b.track_id)
+            throw LogError(line_no, "track " + std::to_string(b.track_id) + " twice in frame " + std::to_string(f.index));
+    b.x = parse_num<double>(t[3], line_no, "box x");
+    b.y = parse_num<double>(t[4], line_no, "box y");
+    b.w = parse_num<double>(t[5], line_no, "box width");
+    b.h = parse_num<double>(t[6], line_no, "box height");
+    if (!(b.w > 0.0) || !(b.h > 0.0)) throw LogError(line_no, "box width and height must be positive");
+    b.confidence = parse_num<double>(t[7], line_no, "object confidence");
+    if (b.confidence < 0.0 || b.confidence > 1.0) throw LogError(line_no, "object confidence outside 0..1");
+    if (t[8] == "measured") b.state = ObjectState::Measured;
+    else if (t[8] == "predicted") b.state = ObjectState::Predicted;
+    else throw LogError(line_no, "unknown object state '" + std::string(t[8]) + "' (measured|predicted)");
+    f.objects.push_back(b);
+}
+
+// What the header lines must have said by the end.
+struct HeaderSeen {
+    bool magic = false, width = false, height = false, fps = false;
+    int64_t declared_frames = -1;
+};
+
+// width, height, fps, frames, analysis; false for another key.
+bool parse_header_record(const Tokens& t, int line_no, AnalysisLog& log, HeaderSeen& seen) {
+    const auto& key = t[0];
+    if (key == "width") {
+        want_fields(t, 2, line_no);
+        log.width = parse_num<int>(t[1], line_no, "width");
+        seen.width = log.width > 0;
+        if (!seen.width) throw LogError(line_no, "width must be positive");
+    } else if (key == "height") {
+        want_fields(t, 2, line_no);
+        log.height = parse_num<int>(t[1], line_no, "height");
+        seen.height = log.height > 0;
+        if (!seen.height) throw LogError(line_no, "height must be positive");
+    } else if (key == "fps") {
+        want_fields(t, 2, line_no);
+        const auto slash = t[1].find('/');
+        if (slash == std::string_view::npos) throw LogError(line_no, "fps must be num/den");
+        log.fps_num = parse_num<int>(t[1].substr(0, slash), line_no, "fps numerator");
+        log.fps_den = parse_num<int>(t[1].substr(slash + 1), line_no, "fps denominator");
+        if (log.fps_num < 0 || log.fps_den <= 0) throw LogError(line_no, "fps out of range");
+        seen.fps = true;
+    } else if (key == "frames") {
+        want_fields(t, 2, line_no);
+        seen.declared_frames = parse_num<int64_t>(t[1], line_no, "frame count");
+        if (seen.declared_frames < 0) throw LogError(line_no, "negative frame count");
+    } else if (key == "analysis") {
+        want_fields(t, 2, line_no);
+        const auto x = t[1].find('x');
+        if (x == std::string_view::npos) throw LogError(line_no, "analysis size must be WxH");
+        log.analysis_width = parse_num<int>(t[1].substr(0, x), line_no, "analysis width");
+        log.analysis_height = parse_num<int>(t[1].substr(x + 1), line_no, "analysis height");
+    } else {
+        return false;
+    }
+    return true;
+}
+
+void parse_magic(const Tokens& t, int line_no) {
+    if (t[0] != "aerostab-log" || t.size() != 2) throw LogError(line_no, "not an aerostab analysis log");
+    const int v = parse_num<int>(t[1], line_no, "version");
+    if (v != kLogVersion)
+        throw LogError(line_no, "log format version " + std::to_string(v) + ", this build reads version " +
+                                    std::to_string(kLogVersion));
+}
+
+// After the last line: every header given, as many frames as declared, every fingerprint.
+void check_complete(const AnalysisLog& log, const HeaderSeen& seen, int line_no) {
+    if (!seen.magic) throw LogError(0, "empty file, not an aerostab analysis log");
+    if (!seen.width || !seen.height) throw LogError(0, "missing width/height header");
+    if (!seen.fps) throw LogError(0, "missing fps header");
+    if (seen.declared_frames < 0) throw LogError(0, "missing 'frames' header");
+    if (seen.declared_frames != static_cast<int64_t>(log.frames.size()))
+        throw LogError(line_no, "log is truncated or padded: header says " + std::to_string(seen.declared_frames) +
+                                    " frames, found " + std::to_string(log.frames.size()));
+    if (log.fingerprints.cols > 0)
+        for (const auto& f : log.frames)
+            if (f.fingerprint.empty()) throw LogError(line_no, "frame " + std::to_string(f.index) + " has no fingerprint");
+}
+
+}  // namespace
+
 AnalysisLog parse_log(std::string_view text) {
     AnalysisLog log;
+    HeaderSeen seen;
     int line_no = 0;
-    bool have_magic = false, have_w = false, have_h = false, have_fps = false;
-    int64_t declared_frames = -1;
     size_t pos = 0;
     while (pos < text.size()) {
         size_t end = text.find('\n', pos);
@@ -217,116 +343,23 @@ AnalysisLog parse_log(std::string_view text) {
         if (line.find('\0') != std::string_view::npos) throw LogError(line_no, "binary data");
         const auto t = split_ws(line);
         if (t.empty() || t[0][0] == '#') continue;
-        if (!have_magic) {
-            if (t[0] != "aerostab-log" || t.size() != 2) throw LogError(line_no, "not an aerostab analysis log");
-            const int v = parse_num<int>(t[1], line_no, "version");
-            if (v != kLogVersion)
-                throw LogError(line_no, "log format version " + std::to_string(v) + ", this build reads version " +
-                                            std::to_string(kLogVersion));
-            have_magic = true;
-            continue;
-        }
-        const auto& key = t[0];
-        auto want = [&](size_t n) {
-            if (t.size() != n)
-                throw LogError(line_no, "'" + std::string(key) + "' needs " + std::to_string(n - 1) + " field(s), has " +
-                                            std::to_string(t.size() - 1));
-        };
-        if (key == "frame") {
-            want(11);
-            FrameRecord f;
-            f.index = parse_num<int64_t>(t[1], line_no, "frame index");
-            if (f.index != static_cast<int64_t>(log.frames.size()))
-                throw LogError(line_no, "frame " + std::string(t[1]) + " out of order, expected " +
-                                            std::to_string(log.frames.size()));
-            f.time = parse_num<double>(t[2], line_no, "time");
-            f.scale = parse_num<double>(t[3], line_no, "scale");
-            f.angle = parse_num<double>(t[4], line_no, "angle");
-            f.tx = parse_num<double>(t[5], line_no, "tx");
-            f.ty = parse_num<double>(t[6], line_no, "ty");
-            f.matches = parse_num<int>(t[7], line_no, "match count");
-            f.inliers = parse_num<int>(t[8], line_no, "inlier count");
-            f.confidence = parse_num<double>(t[9], line_no, "confidence");
-            f.flags = parse_flags(t[10], line_no);
-            if (!(f.scale > 0.0)) throw LogError(line_no, "scale must be positive");
-            if (f.matches < 0 || f.inliers < 0 || f.inliers > f.matches)
-                throw LogError(line_no, "inconsistent match/inlier counts");
-            if (f.confidence < 0.0 || f.confidence > 1.0) throw LogError(line_no, "confidence outside 0..1");
-            log.frames.push_back(f);
-        } else if (key == "object") {
-            want(9);
-            if (log.frames.empty()) throw LogError(line_no, "'object' before the first 'frame' line");
-            FrameRecord& f = log.frames.back();
-            const int64_t idx = parse_num<int64_t>(t[1], line_no, "object frame index");
-            if (idx != f.index)
-                throw LogError(line_no, "object of frame " + std::string(t[1]) + " after the line of frame " +
-                                            std::to_string(f.index));
-            ObjectRecord b;
-            b.track_id = parse_num<int>(t[2], line_no, "track id");
-            if (b.track_id < 1) throw LogError(line_no, "track id must be >= 1");
-            for (const auto& o : f.objects)
-                if (o.track_id == b.track_id)
-                    throw LogError(line_no, "track " + std::to_string(b.track_id) + " twice in frame " +
-                                                std::to_string(f.index));
-            b.x = parse_num<double>(t[3], line_no, "box x");
-            b.y = parse_num<double>(t[4], line_no, "box y");
-            b.w = parse_num<double>(t[5], line_no, "box width");
-            b.h = parse_num<double>(t[6], line_no, "box height");
-            if (!(b.w > 0.0) || !(b.h > 0.0)) throw LogError(line_no, "box width and height must be positive");
-            b.confidence = parse_num<double>(t[7], line_no, "object confidence");
-            if (b.confidence < 0.0 || b.confidence > 1.0) throw LogError(line_no, "object confidence outside 0..1");
-            if (t[8] == "measured") b.state = ObjectState::Measured;
-            else if (t[8] == "predicted") b.state = ObjectState::Predicted;
-            else throw LogError(line_no, "unknown object state '" + std::string(t[8]) + "' (measured|predicted)");
-            f.objects.push_back(b);
-        } else if (key == "width") {
-            want(2);
-            log.width = parse_num<int>(t[1], line_no, "width");
-            have_w = log.width > 0;
-            if (!have_w) throw LogError(line_no, "width must be positive");
-        } else if (key == "height") {
-            want(2);
-            log.height = parse_num<int>(t[1], line_no, "height");
-            have_h = log.height > 0;
-            if (!have_h) throw LogError(line_no, "height must be positive");
-        } else if (key == "fps") {
-            want(2);
-            const auto slash = t[1].find('/');
-            if (slash == std::string_view::npos) throw LogError(line_no, "fps must be num/den");
-            log.fps_num = parse_num<int>(t[1].substr(0, slash), line_no, "fps numerator");
-            log.fps_den = parse_num<int>(t[1].substr(slash + 1), line_no, "fps denominator");
-            if (log.fps_num < 0 || log.fps_den <= 0) throw LogError(line_no, "fps out of range");
-            have_fps = true;
-        } else if (key == "frames") {
-            want(2);
-            declared_frames = parse_num<int64_t>(t[1], line_no, "frame count");
-            if (declared_frames < 0) throw LogError(line_no, "negative frame count");
-        } else if (key == "analysis") {
-            want(2);
-            const auto x = t[1].find('x');
-            if (x == std::string_view::npos) throw LogError(line_no, "analysis size must be WxH");
-            log.analysis_width = parse_num<int>(t[1].substr(0, x), line_no, "analysis width");
-            log.analysis_height = parse_num<int>(t[1].substr(x + 1), line_no, "analysis height");
-        } else if (parse_stale_check_record(t, line_no, log)) {
-            // times, fingerprints, fingerprint
-        } else if (key == "param") {
-            want(3);
+        if (!seen.magic) {
+            parse_magic(t, line_no);
+            seen.magic = true;
+        } else if (t[0] == "frame") {
+            parse_frame_record(t, line_no, log);
+        } else if (t[0] == "object") {
+            parse_object_record(t, line_no, log);
+        } else if (parse_header_record(t, line_no, log, seen) || parse_stale_check_record(t, line_no, log)) {
+            // header lines; times, fingerprints, fingerprint
+        } else if (t[0] == "param") {
+            want_fields(t, 3, line_no);
             log.params.emplace_back(std::string(t[1]), t[2] == "-" ? std::string() : std::string(t[2]));
         } else {
-            throw LogError(line_no, "unknown record '" + std::string(key) + "'");
+            throw LogError(line_no, "unknown record '" + std::string(t[0]) + "'");
         }
     }
-    if (!have_magic) throw LogError(0, "empty file, not an aerostab analysis log");
-    if (!have_w || !have_h) throw LogError(0, "missing width/height header");
-    if (!have_fps) throw LogError(0, "missing fps header");
-    if (declared_frames < 0) throw LogError(0, "missing 'frames' header");
-    if (declared_frames != static_cast<int64_t>(log.frames.size()))
-        throw LogError(line_no, "log is truncated or padded: header says " + std::to_string(declared_frames) +
-                                    " frames, found " + std::to_string(log.frames.size()));
-    if (log.fingerprints.cols > 0)
-        for (const auto& f : log.frames)
-            if (f.fingerprint.empty())
-                throw LogError(line_no, "frame " + std::to_string(f.index) + " has no fingerprint");
+    check_complete(log, seen, line_no);
     return log;
 }
 

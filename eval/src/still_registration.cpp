@@ -102,44 +102,65 @@ StillRegistrar::StillRegistrar(const cv::Mat& still, const StillRegOptions& opt)
     if (opt.flow_refine) pyramid_ = StillPyramid(gray);
 }
 
+namespace {
+
+// The still's keypoints as guided matching searches them.
+struct StillIndex {
+    const std::vector<cv::Point2f>& pts;  // world coordinates
+    const cv::Mat& desc;
+    const std::vector<std::vector<int>>& grid;  // cell -> keypoint indices
+    int grid_w, grid_h;
+    double cell;
+};
+
+// Guided matching: the still's keypoints within `radius` (world px) of
+// where `inv` puts each frame keypoint, through the ratio test.
+std::vector<Pair> guidedPairs(const Features& d, const Mat3& inv, double radius, const StillIndex& still, double ratio) {
+    std::vector<Pair> pairs;
+    const double r2 = radius * radius;
+    const int len = still.desc.cols;
+    for (size_t q = 0; q < d.pts.size(); ++q) {
+        const cv::Point2d w = apply(inv, cv::Point2d(d.pts[q]));
+        const int x0 = std::max(0, int((w.x - radius) / still.cell));
+        const int x1 = std::min(still.grid_w - 1, int((w.x + radius) / still.cell));
+        const int y0 = std::max(0, int((w.y - radius) / still.cell));
+        const int y1 = std::min(still.grid_h - 1, int((w.y + radius) / still.cell));
+        float best = std::numeric_limits<float>::max(), second = best;
+        int best_i = -1;
+        const float* qd = d.desc.ptr<float>(int(q));
+        for (int cy = y0; cy <= y1; ++cy)
+            for (int cx = x0; cx <= x1; ++cx)
+                for (int i : still.grid[size_t(cy) * still.grid_w + cx]) {
+                    const double dx = still.pts[i].x - w.x, dy = still.pts[i].y - w.y;
+                    if (dx * dx + dy * dy > r2) continue;
+                    const float dist = cv::hal::normL2Sqr_(qd, still.desc.ptr<float>(i), len);
+                    if (dist < best) {
+                        second = best;
+                        best = dist;
+                        best_i = i;
+                    } else if (dist < second) {
+                        second = dist;
+                    }
+                }
+        // Squared distances: the ratio applies squared.
+        if (best_i >= 0 && second < std::numeric_limits<float>::max() && best < ratio * ratio * second)
+            pairs.push_back({int(q), best_i});
+    }
+    return pairs;
+}
+
+}  // namespace
+
 bool StillRegistrar::fit(const Features& d, const Mat3* prior, Registration& r) const {
     const double f = d.factor;
     std::vector<Pair> pairs;
     if (prior) {
         // Guided: candidates within the radius of the prior's prediction.
-        const Mat3 inv = prior->inv();
         const Mat3 p = normalised(*prior);
         const double scale = std::sqrt(std::abs(p(0, 0) * p(1, 1) - p(0, 1) * p(1, 0)));
         if (!(scale > 1e-3)) return false;
-        const double radius = opt_.guided_radius_px / scale;  // world px
-        const double r2 = radius * radius;
-        const int len = still_desc_.cols;
-        for (size_t q = 0; q < d.pts.size(); ++q) {
-            const cv::Point2d w = apply(inv, cv::Point2d(d.pts[q]));
-            const int x0 = std::max(0, int((w.x - radius) / cell_)), x1 = std::min(grid_w_ - 1, int((w.x + radius) / cell_));
-            const int y0 = std::max(0, int((w.y - radius) / cell_)), y1 = std::min(grid_h_ - 1, int((w.y + radius) / cell_));
-            float best = std::numeric_limits<float>::max(), second = best;
-            int best_i = -1;
-            const float* qd = d.desc.ptr<float>(int(q));
-            for (int cy = y0; cy <= y1; ++cy)
-                for (int cx = x0; cx <= x1; ++cx)
-                    for (int i : grid_[size_t(cy) * grid_w_ + cx]) {
-                        const double dx = still_pts_[i].x - w.x, dy = still_pts_[i].y - w.y;
-                        if (dx * dx + dy * dy > r2) continue;
-                        const float dist = cv::hal::normL2Sqr_(qd, still_desc_.ptr<float>(i), len);
-                        if (dist < best) {
-                            second = best;
-                            best = dist;
-                            best_i = i;
-                        } else if (dist < second) {
-                            second = dist;
-                        }
-                    }
-            // Squared distances: the ratio applies squared.
-            if (best_i >= 0 && second < std::numeric_limits<float>::max() &&
-                best < opt_.ratio * opt_.ratio * second)
-                pairs.push_back({int(q), best_i});
-        }
+        const StillIndex still{still_pts_, still_desc_, grid_, grid_w_, grid_h_, cell_};
+        pairs = guidedPairs(d, prior->inv(), opt_.guided_radius_px / scale, still, opt_.ratio);
     } else {
         pairs = matchAll(d.desc, still_desc_, opt_.ratio);
     }

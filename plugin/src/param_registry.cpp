@@ -76,10 +76,11 @@ Entry common(Entry e) {
 // Defaults: the members' initial values; why each is what it is: README
 // "Defaults and what they were measured on". Distances of the moving-object
 // settings are analysis pixels, speeds analysis pixels per frame.
-std::vector<Entry> entries() {
+
+// The log path and pass 1: correspondences and the camera motion.
+std::vector<Entry> analysis_entries() {
     return {
         common(S("log", kOutput, AT(std::string, log), "analysis log path: written by pass 1, read by pass 2")),
-        // Pass 1: correspondences and the camera motion
         common(I("analysis_width", kAnalysis, AT(int, analysis.analysis_width), 0, 8192,
                  "analyse frames downscaled to this width (0 = full size)")),
         E("tracking", kAnalysis, AT(std::string, analysis.tracking), "lk|match",
@@ -118,7 +119,12 @@ std::vector<Entry> entries() {
         D("cut_similarity", kMotion, AT(double, analysis.cut_similarity), 0.0, 1.0,
           "an unmatched textured frame whose thumbnail correlates below this with the previous one is a scene cut "
           "(0 = never)"),
-        // Moving objects (core/include/aerostab/moving_objects.hpp)
+    };
+}
+
+// Moving objects (core/include/aerostab/moving_objects.hpp).
+std::vector<Entry> object_entries() {
+    return {
         common(E("detect", kObjects, AT(std::string, detect), "none|integrated|after",
                  "moving objects: none = off; integrated = from pass 1's keypoints, kept out of the camera motion, "
                  "tracks in the log; after = the same detector on pass 2's stabilized frames (paper 5.3.1 baseline)")),
@@ -197,7 +203,12 @@ std::vector<Entry> entries() {
           "nothing is kept out when fewer than this share of the matches would remain"),
         E("detect_registration", kObjects, AT(std::string, detect_registration), "identity|similarity",
           "after: stabilized frames taken as registered (the paper's baseline) or registered again"),
-        // Tracks (core/include/aerostab/kalman_tracker.hpp)
+    };
+}
+
+// Tracks (core/include/aerostab/kalman_tracker.hpp).
+std::vector<Entry> track_entries() {
+    return {
         I("track_confirm", kTracks, AT(int, analysis.objects.tracker.confirm_hits), 1, 1000, "hits that confirm a track"),
         I("track_confirm_scan", kTracks, AT(int, analysis.objects.tracker.confirm_hits_scan), 1, 1000,
           "hits that confirm a track started by the scan (no keypoints)"),
@@ -230,7 +241,12 @@ std::vector<Entry> entries() {
         I("track_backfill", kTracks, AT(int, analysis.objects.tracker.backfill), 0, 100000,
           "offline: a track is extended back over the ground this many frames at most (detection lags an object's "
           "appearance)"),
-        // Pass 2 (render)
+    };
+}
+
+// Pass 2 (render) and the output.
+std::vector<Entry> render_entries() {
+    return {
         common(E("smoother", kRender, AT(std::string, render.smoother), "gaussian|median|median+gaussian",
                  "path smoother separating intended motion from shake")),
         common(I("smoothing", kRender, AT(int, render.smoothing), 0, 1000, "smoothing radius in frames (window 2r+1)")),
@@ -245,6 +261,15 @@ std::vector<Entry> entries() {
         common(B("draw_tracks", kOutput, AT(bool, draw_tracks),
                  "pass 2: draw the tracks (red boxes and ids) on the output")),
     };
+}
+
+std::vector<Entry> entries() {
+    std::vector<Entry> all;
+    for (auto part : {analysis_entries, object_entries, track_entries, render_entries}) {
+        std::vector<Entry> e = part();
+        all.insert(all.end(), e.begin(), e.end());
+    }
+    return all;
 }
 #undef AT
 

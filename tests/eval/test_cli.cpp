@@ -11,6 +11,7 @@
 #include <sys/stat.h>
 #include <sys/wait.h>
 #include <unistd.h>
+#include "file_text.hpp"
 
 namespace {
 
@@ -20,13 +21,6 @@ struct CliResult {
     int code = -1;
     std::string out, err;
 };
-
-std::string slurp(const std::string& path) {
-    std::ifstream f(path);
-    std::stringstream s;
-    s << f.rdbuf();
-    return s.str();
-}
 
 class Cli : public ::testing::Test {
 protected:
@@ -45,8 +39,8 @@ protected:
         const int st = std::system(cmd.c_str());
         CliResult r;
         r.code = WIFEXITED(st) ? WEXITSTATUS(st) : -1;
-        r.out = slurp(o);
-        r.err = slurp(e);
+        r.out = read_text(o);
+        r.err = read_text(e);
         return r;
     }
 
@@ -100,7 +94,7 @@ TEST_F(Cli, SynthWritesVideoAndDeterministicPath) {
     struct stat st {};
     ASSERT_EQ(stat(clip().c_str(), &st), 0);
     EXPECT_GT(st.st_size, 10000);
-    const std::string csv = slurp(tmp("clip.csv"));
+    const std::string csv = read_text(tmp("clip.csv"));
     EXPECT_EQ(csv.rfind("frame,true_h00,", 0), 0u);
     int lines = 0;
     for (char ch : csv) lines += ch == '\n';
@@ -108,7 +102,7 @@ TEST_F(Cli, SynthWritesVideoAndDeterministicPath) {
     const CliResult r = run("synth --image '" + samplePath("aero1.jpg") + "' -o '" + tmp("clip2.mp4") + "' --path-out '" +
                       tmp("clip2.csv") + "' --size 320x240 --frames 60 --seed 5 --quiet");
     ASSERT_EQ(r.code, 0) << r.err;
-    EXPECT_EQ(slurp(tmp("clip2.csv")), csv);
+    EXPECT_EQ(read_text(tmp("clip2.csv")), csv);
 }
 
 TEST_F(Cli, ShakeStillModeOnEncodedClipMatchesTruth) {
@@ -126,7 +120,7 @@ TEST_F(Cli, ShakeStillModeOnEncodedClipMatchesTruth) {
     EXPECT_NEAR(shake, truth, 0.03 * truth);
     EXPECT_LT(jsonNumber(r.out, "truth_corner_err_mean_px"), 0.1);
     int lines = 0;
-    for (char ch : slurp(tmp("pf.csv"))) lines += ch == '\n';
+    for (char ch : read_text(tmp("pf.csv"))) lines += ch == '\n';
     EXPECT_EQ(lines, 61);
 }
 
@@ -195,7 +189,7 @@ TEST_F(Cli, SynthWritesMotGroundTruthOfMoversAndParked) {
                             "' --parked-out '" + parked + "' --preset ultrafast");
     ASSERT_EQ(r.code, 0) << r.err;
     EXPECT_NE(r.out.find("5 moving vehicles, 0 large vehicles, 3 people, 2 parked"), std::string::npos) << r.out;
-    std::istringstream in(slurp(gt));
+    std::istringstream in(read_text(gt));
     std::string line;
     int rows = 0, cars = 0, people = 0;
     while (std::getline(in, line)) {
@@ -218,7 +212,7 @@ TEST_F(Cli, SynthWritesMotGroundTruthOfMoversAndParked) {
     EXPECT_GT(cars, 30);
     EXPECT_GT(people, 15);
     EXPECT_LE(rows, 8 * 30);
-    const std::string p = slurp(parked);
+    const std::string p = read_text(parked);
     EXPECT_FALSE(p.empty());
     EXPECT_NE(p.find(",9,"), std::string::npos);
 }
@@ -279,12 +273,12 @@ TEST_F(Cli, SynthSceneWithDepthAndFalseTracksOnStructure) {
         }
         return out;
     };
-    const auto gt = rows(slurp(b + ".gt.txt")), st = rows(slurp(b + ".structure.txt"));
+    const auto gt = rows(read_text(b + ".gt.txt")), st = rows(read_text(b + ".structure.txt"));
     ASSERT_FALSE(gt.empty());
     ASSERT_FALSE(st.empty());
     for (const auto& v : gt) EXPECT_TRUE(v[7] == 1 || v[7] == 3);
     for (const auto& v : st) EXPECT_TRUE(v[7] >= 20 && v[7] <= 22);
-    EXPECT_EQ(csvColumn(slurp(b + ".path.csv"), 0).size(), 12u);
+    EXPECT_EQ(csvColumn(read_text(b + ".path.csv"), 0).size(), 12u);
     // Tracks: the GT itself, plus one false track on the largest building box of every frame.
     std::ofstream t(b + ".tracks.txt");
     for (const auto& v : gt) t << int(v[0]) << "," << int(v[1]) << "," << v[2] << "," << v[3] << "," << v[4] << "," << v[5] << ",1,-1,-1,-1\n";
@@ -317,14 +311,14 @@ TEST_F(Cli, MetricsPsnrAgreesWithFfmpeg) {
                             log + "\" -f null - 2>/dev/null";
     ASSERT_EQ(std::system(cmd.c_str()), 0) << cmd;
     std::vector<double> ff;
-    std::istringstream in(slurp(log));
+    std::istringstream in(read_text(log));
     std::string line;
     while (std::getline(in, line))
         if (line.rfind("lavfi.psnr.psnr.y=", 0) == 0) ff.push_back(std::strtod(line.c_str() + 18, nullptr));
     ASSERT_EQ(ff.size(), 29u);
     const CliResult r = run("metrics '" + v + "' --no-shake --quiet --csv '" + tmp("m.csv") + "' --threads 2");
     ASSERT_EQ(r.code, 0) << r.err;
-    const auto ours = csvColumn(slurp(tmp("m.csv")), 1);
+    const auto ours = csvColumn(read_text(tmp("m.csv")), 1);
     ASSERT_EQ(ours.size(), 30u);  // 30 frames, the last has no pair
     for (int k = 0; k < 29; ++k) EXPECT_NEAR(ours[k], ff[k], 0.01) << "pair " << k + 1;
     EXPECT_TRUE(std::isnan(ours[29]));
@@ -414,7 +408,7 @@ TEST_F(Cli, VideostabKeepsFramesAndSize) {
                            "stream=width,height,nb_read_frames -of csv=p=0 '" + tmp("cv.mp4") + "' >'" + probe + "'")
                               .c_str()),
               0);
-    EXPECT_EQ(slurp(probe), "320,240,30\n");
+    EXPECT_EQ(read_text(probe), "320,240,30\n");
     EXPECT_EQ(run("videostab '" + tmp("nope.mp4") + "' '" + tmp("cv2.mp4") + "'").code, 1);
 }
 
@@ -427,18 +421,18 @@ TEST_F(Cli, CompareWritesTablesAndReportsMissingSystems) {
                             "--threads 2 --sift-features 500 --aerohost '" + tmp("no_aerohost") + "'");
     ASSERT_EQ(r.code, 0) << r.err;
     EXPECT_NE(r.err.find("deshake (2/3): running"), std::string::npos) << r.err;  // progress line
-    const std::string md = slurp(out + "/tables.md");
+    const std::string md = read_text(out + "/tables.md");
     EXPECT_EQ(md, r.out);
     EXPECT_NE(md.find("### Table 1"), std::string::npos);
     EXPECT_NE(md.find("| short | "), std::string::npos);
     EXPECT_NE(md.find("short / after: aerohost not found at"), std::string::npos) << md;
     EXPECT_NE(md.find("Table 2 - detection"), std::string::npos);
     EXPECT_NE(md.find("not run (not in --systems)"), std::string::npos);  // aerostab not asked for
-    const std::string t1 = slurp(out + "/table1_itf.csv");
+    const std::string t1 = read_text(out + "/table1_itf.csv");
     EXPECT_NE(t1.find("short,original,"), std::string::npos) << t1;
     EXPECT_NE(t1.find("short,deshake,"), std::string::npos) << t1;
     EXPECT_NE(t1.find("short,after,,,,\"missing: "), std::string::npos) << t1;
-    EXPECT_NE(slurp(out + "/modern.csv").find("short,deshake,30,"), std::string::npos);
+    EXPECT_NE(read_text(out + "/modern.csv").find("short,deshake,30,"), std::string::npos);
     struct stat st {};
     if (std::system("command -v gnuplot >/dev/null 2>&1") == 0) {
         ASSERT_EQ(stat((out + "/short.psnr.png").c_str(), &st), 0);

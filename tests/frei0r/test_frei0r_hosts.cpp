@@ -24,6 +24,7 @@
 #include <sstream>
 #include <string>
 #include <vector>
+#include "file_text.hpp"
 
 namespace fs = std::filesystem;
 
@@ -42,13 +43,6 @@ constexpr int kSmallW = 160, kSmallH = 120, kSmallFrames = 15;
 
 const std::string kTestDir = FREI0R_TEST_DIR;
 const std::string kShared = kTestDir + "/shared";
-
-std::string slurp(const std::string& path) {
-    std::ifstream f(path, std::ios::binary);
-    std::stringstream s;
-    s << f.rdbuf();
-    return s.str();
-}
 
 std::string q(const std::string& s) {  // shell quoting
     std::string out = "'";
@@ -69,7 +63,7 @@ Proc sh(const std::string& cmd, const std::string& log_file) {
     const int status = std::system(full.c_str());
     Proc r;
     r.code = WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
-    r.out = slurp(log_file);
+    r.out = read_text(log_file);
     return r;
 }
 
@@ -134,7 +128,7 @@ int frame_count(const std::string& video, const std::string& dir) {
 // The log's frame count ("frames N" header), -1 if missing.
 int log_frames(const std::string& log) {
     std::smatch m;
-    const std::string t = slurp(log);
+    const std::string t = read_text(log);
     return std::regex_search(t, m, std::regex("\\nframes (\\d+)\\n")) ? std::stoi(m[1]) : -1;
 }
 
@@ -142,7 +136,7 @@ int log_frames(const std::string& log) {
 // and its object (track) lines.
 std::vector<std::string> motions(const std::string& log) {
     std::vector<std::string> out;
-    std::istringstream in(slurp(log));
+    std::istringstream in(read_text(log));
     for (std::string line; std::getline(in, line);) {
         if (line.rfind("object ", 0) == 0) {  // no time column: compared whole
             out.push_back(line);
@@ -160,7 +154,7 @@ std::vector<std::string> motions(const std::string& log) {
     return out;
 }
 
-double ref_shake(const std::string& name) { return std::stod(slurp(kShared + "/" + name)); }
+double ref_shake(const std::string& name) { return std::stod(read_text(kShared + "/" + name)); }
 
 void expect_matches_aerohost(const std::string& host, double got, const std::string& ref_name,
                              const std::string& input_name) {
@@ -257,7 +251,7 @@ TEST(Frei0r, FfmpegTwoPass) {
     const Proc p1 = RUN_OK(d, "pass1", ffmpeg_pass1(kClip, log));
     EXPECT_NE(p1.out.find("pass 1 wrote " + log + ": 90 frames"), std::string::npos) << p1.out;
     EXPECT_EQ(log_frames(log), kFrames);
-    EXPECT_NE(slurp(log).find("\ntimes host\n"), std::string::npos) << "ffmpeg keeps times at width 320";
+    EXPECT_NE(read_text(log).find("\ntimes host\n"), std::string::npos) << "ffmpeg keeps times at width 320";
     RUN_OK(d, "pass2", ffmpeg_pass2(kClip, log, out));
     EXPECT_EQ(frame_count(out, d), kFrames);
     expect_matches_aerohost("ffmpeg", shake(out, kStill, d), "clip.aerohost.shake", "clip.input.shake");
@@ -269,7 +263,7 @@ TEST(Frei0r, FfmpegWithoutFrameTimes) {
     const std::string d = work_dir(), log = d + "/odd.log", out = d + "/odd.mp4";
     RUN_OK(d, "pass1", ffmpeg_pass1(kOdd, log));
     EXPECT_EQ(log_frames(log), kOddFrames);
-    EXPECT_NE(slurp(log).find("\ntimes counted\n"), std::string::npos) << "expected ffmpeg to drop times here";
+    EXPECT_NE(read_text(log).find("\ntimes counted\n"), std::string::npos) << "expected ffmpeg to drop times here";
     RUN_OK(d, "pass2", ffmpeg_pass2(kOdd, log, out));
     EXPECT_EQ(frame_count(out, d), kOddFrames);
     expect_matches_aerohost("ffmpeg (no frame times)", shake(out, kStill, d), "odd.aerohost.shake",
@@ -295,7 +289,7 @@ TEST(Frei0r, MeltThreadsGiveTheSameLog) {
     const std::string d = work_dir(), log = d + "/melt-rt3.log", single = kTestDir + "/melt-rt1.log";
     ASSERT_TRUE(fs::exists(single)) << "needs Frei0r.MeltTwoPass's log";
     melt_run(d, "pass1", melt_pass1(kClip, log, -3), log);
-    const std::string text = slurp(log);
+    const std::string text = read_text(log);
     std::smatch m;
     ASSERT_TRUE(std::regex_search(text, m, std::regex("# frei0r: frames (\\d+) instances (\\d+) repeats (\\d+) late (\\d+)")))
         << text.substr(0, 2000);
@@ -312,7 +306,7 @@ TEST(Frei0r, MeltThreadsGiveTheSameLog) {
     cmd.replace(cmd.find("real_time=-1"), 12, "real_time=-3");
     melt_run(d, "pass2-rt3", cmd, three);
     EXPECT_EQ(fs::file_size(one), uintmax_t(kW) * kH * 4 * kFrames);
-    EXPECT_TRUE(slurp(one) == slurp(three)) << "pass 2 with real_time=-3 differs from real_time=-1";
+    EXPECT_TRUE(read_text(one) == read_text(three)) << "pass 2 with real_time=-3 differs from real_time=-1";
 
     // With moving objects, the tracks too are the same whatever the threads.
     const std::string m1 = d + "/movers-rt1.log", m3 = d + "/movers-rt3.log";
@@ -332,7 +326,7 @@ TEST(Frei0r, MeltThreadsGiveTheSameLog) {
 TEST(Frei0r, FfmpegDrawsTracks) {
     const std::string d = work_dir(), log = d + "/movers.log";
     RUN_OK(d, "pass1", ffmpeg_pass1(kMovers, log));
-    const std::string text = slurp(log);
+    const std::string text = read_text(log);
     size_t records = 0;
     for (size_t p = text.find("\nobject "); p != std::string::npos; p = text.find("\nobject ", p + 1)) ++records;
     ASSERT_GT(records, 30u) << "pass 1 logged no tracks";
@@ -342,7 +336,7 @@ TEST(Frei0r, FfmpegDrawsTracks) {
     RUN_OK(d, "pass2-boxed",
            std::string(FFMPEG_BIN) + " -hide_banner -nostdin -loglevel error -y -i " + q(kMovers) + " -vf " +
                q("frei0r=aerostab:n|" + log + "|0.15|0|0|0.1|0|y") + " " + raw + " " + q(boxed));
-    const std::string a = slurp(plain), b = slurp(boxed);
+    const std::string a = read_text(plain), b = read_text(boxed);
     const size_t frame_bytes = size_t(kW) * kH * 4;
     ASSERT_EQ(a.size(), frame_bytes * kFrames);
     ASSERT_EQ(b.size(), a.size());
@@ -402,7 +396,7 @@ void check_bad_logs(const HostCase& h) {
     run("plain", h.plain_raw(plain), plain);
     const uintmax_t expect_bytes = uintmax_t(kW) * kH * 4 * kFrames;
     ASSERT_EQ(fs::file_size(plain), expect_bytes) << "the host's plain decode";
-    const std::string plain_bytes = slurp(plain);
+    const std::string plain_bytes = read_text(plain);
 
     const std::string stale = d + "/stale.log", small = d + "/small.log";
     run("stale-pass1", h.pass1(kStale, stale), stale);
@@ -428,7 +422,7 @@ void check_bad_logs(const HostCase& h) {
             << r.out;
         ASSERT_TRUE(fs::exists(out));
         EXPECT_EQ(fs::file_size(out), expect_bytes) << "every frame present";
-        EXPECT_TRUE(slurp(out) == plain_bytes) << "frames not unchanged";
+        EXPECT_TRUE(read_text(out) == plain_bytes) << "frames not unchanged";
         // The message comes once, not once per frame.
         size_t n = 0;
         for (size_t p = r.out.find(c.message); p != std::string::npos; p = r.out.find(c.message, p + 1)) ++n;

@@ -30,6 +30,8 @@
 #include <string>
 #include <thread>
 #include <vector>
+#include "file_text.hpp"
+#include "process.hpp"
 
 namespace fs = std::filesystem;
 
@@ -40,56 +42,19 @@ struct Result {
     std::string out, err;
 };
 
-std::string slurp(const std::string& path) {
-    std::ifstream f(path, std::ios::binary);
-    std::stringstream ss;
-    ss << f.rdbuf();
-    return ss.str();
-}
-
-// fork/exec with stdout/stderr captured through files; `cwd` empty = inherit.
-pid_t spawn(const std::vector<std::string>& args, const std::string& cwd, const std::string& out_file,
-            const std::string& err_file) {
-    pid_t pid = fork();
-    if (pid == 0) {
-        if (!cwd.empty() && chdir(cwd.c_str()) != 0) _exit(126);
-        int o = open(out_file.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
-        int e = open(err_file.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
-        int in = open("/dev/null", O_RDONLY);
-        if (o < 0 || e < 0 || in < 0) _exit(126);
-        dup2(in, 0);
-        dup2(o, 1);
-        dup2(e, 2);
-        alarm(100);  // never hang the suite
-        std::vector<char*> argv;
-        for (const auto& a : args) argv.push_back(const_cast<char*>(a.c_str()));
-        argv.push_back(nullptr);
-        execvp(argv[0], argv.data());
-        _exit(127);
-    }
-    return pid;
-}
-
-int wait_code(pid_t pid) {
-    int status = 0;
-    while (waitpid(pid, &status, 0) < 0) {
-        if (errno != EINTR) return -1;
-    }
-    if (WIFEXITED(status)) return WEXITSTATUS(status);
-    if (WIFSIGNALED(status)) return 128 + WTERMSIG(status);
-    return -1;
-}
+using test_support::spawn_process;
+using test_support::wait_code;
 
 Result run(const std::vector<std::string>& args, const std::string& cwd = "") {
     static int counter = 0;
     const std::string base = std::string(HOST_TEST_DIR) + "/run-" + std::to_string(getpid()) + "-" +
                              std::to_string(counter++);
     fs::create_directories(HOST_TEST_DIR);
-    pid_t pid = spawn(args, cwd, base + ".out", base + ".err");
+    pid_t pid = spawn_process(args, cwd, base + ".out", base + ".err");
     Result r;
     r.code = wait_code(pid);
-    r.out = slurp(base + ".out");
-    r.err = slurp(base + ".err");
+    r.out = read_text(base + ".out");
+    r.err = read_text(base + ".err");
     fs::remove(base + ".out");
     fs::remove(base + ".err");
     return r;
@@ -193,7 +158,7 @@ std::string ts_clip() {
 std::string corrupt_ts_clip() {
     const std::string path = clip_dir() + "/corrupt.ts";
     if (fs::exists(path)) return path;
-    std::string data = slurp(ts_clip());
+    std::string data = read_text(ts_clip());
     std::mt19937 rng(1234);
     // Garble 40 KB in the middle (leave the TS sync bytes alone half of the time).
     for (size_t i = data.size() / 3; i < data.size() / 3 + 40000 && i < data.size(); ++i)
@@ -392,7 +357,7 @@ TEST_F(Host, PassThroughKeepsFramesSizeRateTimestampsAudio) {
     EXPECT_TRUE(b.info.has_audio);
     EXPECT_NEAR(b.info.duration, a.info.duration, 0.05);
     // The fake plugin's log records what pass 1 saw.
-    const std::string log = slurp(out + ".log");
+    const std::string log = read_text(out + ".log");
     EXPECT_NE(log.find("frames 75\n"), std::string::npos) << log;
     EXPECT_NE(log.find("size 320x240\n"), std::string::npos) << log;
     EXPECT_NE(log.find("fps 25/1\n"), std::string::npos) << log;
@@ -444,7 +409,7 @@ TEST_F(Host, OddSize641x481KeepsSizeAndFrames) {
 
 // The fake plugin's log says which pixel format, range and siting the host chose.
 std::string log_field(const std::string& log, const std::string& key) {
-    std::istringstream ss(slurp(log));
+    std::istringstream ss(read_text(log));
     std::string line;
     while (std::getline(ss, line))
         if (line.compare(0, key.size() + 1, key + " ") == 0) return line.substr(key.size() + 1);
@@ -613,7 +578,7 @@ TEST_F(Host, DefaultOutputAndLogNames) {
     ASSERT_EQ(r.code, 0) << describe(r);
     expect_no_output({"basic.stab.mp4", "basic.stab.mp4.log"});
     EXPECT_TRUE(fs::exists(path("basic.stab.mp4")));
-    EXPECT_NE(slurp(path("basic.stab.mp4.log")).find("frames 75"), std::string::npos);
+    EXPECT_NE(read_text(path("basic.stab.mp4.log")).find("frames 75"), std::string::npos);
 }
 
 TEST_F(Host, SeparatePassesMeetThroughTheLog) {
@@ -623,7 +588,7 @@ TEST_F(Host, SeparatePassesMeetThroughTheLog) {
     ASSERT_EQ(r1.code, 0) << describe(r1);
     // pass 1 writes the log (default: IN.aerostab.log), no video
     expect_no_output({"clip.mp4", "clip.mp4.aerostab.log"});
-    EXPECT_NE(slurp(in + ".aerostab.log").find("frames 75\n"), std::string::npos);
+    EXPECT_NE(read_text(in + ".aerostab.log").find("frames 75\n"), std::string::npos);
     Result r2 = host({in, "--pass", "2", "-o", path("out.mp4"), "--preset", "veryfast"});
     ASSERT_EQ(r2.code, 0) << describe(r2);
     check_passthrough(in, path("out.mp4"), true);
@@ -670,7 +635,7 @@ TEST_F(Host, PluginFailureMidRenderLeavesNoOutput) {
 TEST_F(Host, SigtermRemovesTheTemporaryFile) {
     const std::string in = basic_clip();
     const std::string out_file = path("spawn.out"), err_file = path("spawn.err");
-    pid_t pid = spawn({AEROHOST_BIN, "-q", "-f", FAKE_PLUGIN, in, "-o", path("out.mp4"), "--preset", "placebo"},
+    pid_t pid = spawn_process({AEROHOST_BIN, "-q", "-f", FAKE_PLUGIN, in, "-o", path("out.mp4"), "--preset", "placebo"},
                       dir_, out_file, err_file);
     // wait for pass 2's temporary output to appear
     bool seen = false;
@@ -682,8 +647,8 @@ TEST_F(Host, SigtermRemovesTheTemporaryFile) {
     kill(pid, SIGTERM);
     const int code = wait_code(pid);
     if (!seen) GTEST_SKIP() << "aerohost finished before the signal could be sent";
-    EXPECT_EQ(code, 128 + SIGTERM) << slurp(err_file);
-    EXPECT_NE(slurp(err_file).find("aerohost: interrupted"), std::string::npos) << slurp(err_file);
+    EXPECT_EQ(code, 128 + SIGTERM) << read_text(err_file);
+    EXPECT_NE(read_text(err_file).find("aerohost: interrupted"), std::string::npos) << read_text(err_file);
     fs::remove(out_file);
     fs::remove(err_file);
     expect_no_output({"out.mp4.log"});

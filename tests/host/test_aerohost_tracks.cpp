@@ -20,6 +20,8 @@
 
 #include <opencv2/core.hpp>
 #include <opencv2/imgproc.hpp>
+#include "file_text.hpp"
+#include "textured_world.hpp"
 
 namespace fs = std::filesystem;
 
@@ -32,20 +34,13 @@ struct Result {
     std::string err;
 };
 
-std::string slurp(const std::string& p) {
-    std::ifstream f(p, std::ios::binary);
-    std::stringstream s;
-    s << f.rdbuf();
-    return s.str();
-}
-
 Result run(const std::string& args, const std::string& tag) {
     const std::string err = kDir + "/" + tag + ".err";
     const std::string cmd = std::string(AEROHOST_BIN) + " " + args + " >/dev/null 2>" + err;
     const int st = std::system(cmd.c_str());
     Result r;
     r.code = WIFEXITED(st) ? WEXITSTATUS(st) : -1;
-    r.err = slurp(err);
+    r.err = read_text(err);
     return r;
 }
 
@@ -64,13 +59,7 @@ const std::string& clip() {
         media::set_log_level(media::LogLevel::Quiet);
         const std::string p = kDir + "/movers.mp4";
         const std::string tmp = kDir + "/.movers-" + std::to_string(getpid()) + ".mp4";
-        cv::Mat world(360, 480, CV_8UC3);
-        cv::RNG rng(11);
-        rng.fill(world, cv::RNG::UNIFORM, 0, 255);
-        cv::GaussianBlur(world, world, cv::Size(0, 0), 2.0);
-        for (int i = 0; i < 150; ++i)
-            cv::circle(world, {rng.uniform(0, 480), rng.uniform(0, 360)}, rng.uniform(3, 15),
-                       cv::Scalar(rng.uniform(0, 255), rng.uniform(0, 255), rng.uniform(0, 255)), -1);
+        cv::Mat world = textured_world(360, 480, 11);
         media::WriterOptions wo;
         wo.width = W;
         wo.height = H;
@@ -152,7 +141,7 @@ TEST(AerohostTracks, WritesMotChallengeTracksInInputPixels) {
         }
     }
     EXPECT_GE(hits, 50) << rows.size() << " rows";
-    EXPECT_NE(slurp(kDir + "/input.mp4.log").find("\nobject "), std::string::npos);
+    EXPECT_NE(read_text(kDir + "/input.mp4.log").find("\nobject "), std::string::npos);
 }
 
 TEST(AerohostTracks, StabilizedCoordinatesAndOverlay) {

@@ -29,6 +29,7 @@
 #include <sstream>
 #include <string>
 #include <vector>
+#include "process.hpp"
 
 namespace fs = std::filesystem;
 
@@ -40,55 +41,12 @@ const char* const kStabPlugin = REAL_PLUGIN;
 const char* const kStabPlugin = FAKE_PLUGIN;
 #endif
 
-struct Result {
-    int code = -1;    // exit status, or 128+signal
-    std::string out;  // stdout and stderr, interleaved
-};
+using Result = test_support::MergedRun;
 
 std::string describe(const Result& r) { return "exit " + std::to_string(r.code) + "\noutput:\n" + r.out; }
 
-// fork/exec, output captured through a pipe (a file would fall under the
-// child's file size limit too). fsize_limit > 0: RLIMIT_FSIZE of the child,
-// in bytes. SIGXFSZ is deliberately left at its default (killing the
-// process): aerohost must ignore it itself so that writes fail with EFBIG.
 Result run(const std::vector<std::string>& args, const std::string& cwd = "", rlim_t fsize_limit = 0) {
-    int fds[2];
-    if (pipe(fds) != 0) return {};
-    const pid_t pid = fork();
-    if (pid == 0) {
-        close(fds[0]);
-        if (!cwd.empty() && chdir(cwd.c_str()) != 0) _exit(126);
-        const int in = open("/dev/null", O_RDONLY);
-        if (in < 0) _exit(126);
-        dup2(in, 0);
-        dup2(fds[1], 1);
-        dup2(fds[1], 2);
-        if (fsize_limit > 0) {
-            struct rlimit rl = {fsize_limit, fsize_limit};
-            if (setrlimit(RLIMIT_FSIZE, &rl) != 0) _exit(126);
-        }
-        alarm(100);  // never hang the suite
-        std::vector<char*> argv;
-        for (const auto& a : args) argv.push_back(const_cast<char*>(a.c_str()));
-        argv.push_back(nullptr);
-        execvp(argv[0], argv.data());
-        _exit(127);
-    }
-    close(fds[1]);
-    Result r;
-    char buf[4096];
-    for (;;) {
-        const ssize_t k = read(fds[0], buf, sizeof buf);
-        if (k > 0) r.out.append(buf, size_t(k));
-        else if (k == 0 || errno != EINTR) break;
-    }
-    close(fds[0]);
-    int status = 0;
-    while (waitpid(pid, &status, 0) < 0)
-        if (errno != EINTR) return r;
-    if (WIFEXITED(status)) r.code = WEXITSTATUS(status);
-    else if (WIFSIGNALED(status)) r.code = 128 + WTERMSIG(status);
-    return r;
+    return test_support::run_merged(args, cwd, fsize_limit);
 }
 
 std::string trim(std::string s) {
