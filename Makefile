@@ -38,13 +38,17 @@ test: build
 # clip, the two synth scenes, the two depth scenes and the detection-mode and large-mover comparisons
 # (seed 1 runs the same detection path); and e2e (171 s: aerohost on a 400x300
 # clip, whose decode -> plugin -> encode loop the host tests run under ASan on
-# damaged, audio and odd-size inputs).
+# damaged, audio and odd-size inputs); the three ShakeMetric figure tests (eval's
+# metric over long clips: the Cli tests and the fuzz targets run that code), the
+# scene-cut clip (the other Robustness tests run the same path), GStreamer's
+# two-pass run and melt's thread comparison (the adapter runs under ASan in
+# ffmpeg and melt two-pass, and in all three hosts' bad-log tests).
 SAN_REPORTS = $(CURDIR)/build-asan/sanitizer-reports
 # -O1 -g1 (line tables: enough for the reports' stacks), as the sanitizers'
 # docs suggest: the ASan build of core takes 104 s of CPU instead of 242 s
 # at RelWithDebInfo's -O2 -g, and the CI machine has two cores.
 SAN_OPT = '-DCMAKE_CXX_FLAGS_RELWITHDEBINFO=-O1 -g1 -DNDEBUG' '-DCMAKE_C_FLAGS_RELWITHDEBINFO=-O1 -g1 -DNDEBUG'
-SAN_SKIP = ^(Seeds/ShakyClip[.]DetectsAndTracksMovingObjects/seed[345678]|Scenes/SynthScene|Scenes/DepthScene|StoppingVehicles[.]|DetectionModes[.]|CameraMotion[.]LargeMover|e2e)
+SAN_SKIP = ^(Seeds/ShakyClip[.]DetectsAndTracksMovingObjects/seed[345678]|Scenes/SynthScene|Scenes/DepthScene|StoppingVehicles[.]|DetectionModes[.]|CameraMotion[.]LargeMover|e2e|ShakeMetric[.]|Robustness[.]SceneCut|frei0r[.]gst_two_pass|frei0r[.]melt_threads)
 sanitize:
 	rm -rf $(SAN_REPORTS) && mkdir -p $(SAN_REPORTS)
 	@status=0; \

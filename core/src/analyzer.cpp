@@ -457,8 +457,8 @@ FrameAnalysis Analyzer::estimate(int64_t index, Features cur, TrackFrame track, 
     }
     // After blank frames, match against the last frame with texture instead:
     // the motion across the gap is measured (flag "bridge"), not guessed.
-    const bool bridged = prev_blank && ref_index_ >= 0 && index - ref_index_ <= params_.max_bridge &&
-                         index - ref_index_ > 1;
+    const bool bridged = prev_blank && ref_index_ && index - *ref_index_ <= params_.max_bridge &&
+                         index - *ref_index_ > 1;
     r.matches = correspond(bridged ? ref_ : prev_, bridged, blank, cur, track, gray);
     r.record.matches = static_cast<int>(r.matches.prev.size());
     // Bridged matches start from an older frame: nothing is left out, and the

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <optional>
 #include <stdexcept>
 
 #include <opencv2/imgproc.hpp>
@@ -201,7 +202,7 @@ struct StabilizedObjectDetector::Impl {
     bool register_frames = false;
     SimilarityModel model;
     Features prev;
-    int64_t last = -2;
+    std::optional<int64_t> last;  // the previous frame pushed (none before the first)
     MovingObjectDetector objects;
     std::vector<TrackView> last_tracks;
     Impl(const MovingObjectParams& p, cv::Size fs, cv::Size as) : params(p), frame_size(fs), analysis_size(as), objects(p, as) {}
@@ -237,7 +238,7 @@ void StabilizedObjectDetector::push(const cv::Mat& frame, int64_t index) {
     Similarity motion;
     bool ok = false;
     std::vector<uint8_t> inliers;
-    if (index == s.last + 1 && !s.prev.keypoints.empty()) {
+    if (s.last && index == *s.last + 1 && !s.prev.keypoints.empty()) {
         m = match_ratio(s.prev, f, s.ratio);
         inliers.assign(m.prev.size(), 1);
         ok = true;

@@ -136,6 +136,7 @@ std::vector<FinishedTrack> stitch_tracks(std::vector<EndedTrack> ended, const Gr
             }
         }
         if (ground_travel(measured) < p.min_travel) continue;
+        if (static_cast<int>(measured.size()) < p.min_report_frames) continue;
         out.push_back(std::move(f));
         measured_of.push_back(std::move(mf));
     }

@@ -12,6 +12,7 @@
 #include <deque>
 #include <exception>
 #include <memory>
+#include <optional>
 #include <mutex>
 #include <string>
 #include <thread>
@@ -209,7 +210,7 @@ private:
     int last_matches_ = 0;
     Features ref_;            // the last frame with texture (bridges blank frames)
     cv::Mat ref_thumb_;
-    int64_t ref_index_ = -1;
+    std::optional<int64_t> ref_index_;  // none until a frame with texture
     std::unique_ptr<MovingObjectDetector> objects_;
     // What keeps moving objects out of the fit: the detector's (integrated
     // detection with exclude_moving), else nothing (also for bridged frames).

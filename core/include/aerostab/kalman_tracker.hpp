@@ -112,6 +112,9 @@ struct TrackerParams {
     // first frames, or entering the view), while its box stays inside the
     // frame and off every other reported track.
     int backfill = 30;
+    // Offline: a track measured in fewer frames than this is not reported
+    // (evidence consistent over time; 0 = off).
+    int min_report_frames = 0;
 };
 
 // Measurement noise (std, px) of the centre of a w x h box: localisation
