@@ -192,6 +192,31 @@ TEST(MultiTracker, StitchesAcrossALongGapAndDropsStationaryTracks) {
         EXPECT_NEAR(pt.box.x + 0.5 * pt.box.width, 40 + 0.8 * pt.frame, 2.0) << pt.frame;  // gap filled along the way
 }
 
+// track_min_frames: a mover measured in 12 frames is reported at 12 and not at
+// 13; one measured in 40 frames is reported either way.
+TEST(MultiTracker, ReportsOnlyTracksMeasuredLongEnough) {
+    auto reported = [](int min_frames) {
+        TrackerParams p;
+        p.max_misses = 3;
+        p.stitch_gap = 0;
+        p.min_report_frames = min_frames;
+        MultiTracker t(p);
+        for (int k = 0; k < 60; ++k) {
+            t.predict(k, cv::Matx23d(1, 0, 0, 0, 1, 0), k > 0);
+            std::vector<TrackDetection> d;
+            if (k >= 10 && k < 22) d.push_back(det_at(40 + 1.0 * k, 60));  // 12 frames
+            if (k >= 5 && k < 45) d.push_back(det_at(60 + 1.5 * k, 200));  // 40 frames
+            t.update(d);
+        }
+        return t.finish().size();
+    };
+    EXPECT_EQ(reported(0), 2u);
+    EXPECT_EQ(reported(12), 2u);
+    EXPECT_EQ(reported(13), 1u);
+    EXPECT_EQ(reported(40), 1u);
+    EXPECT_EQ(reported(41), 0u);
+}
+
 TEST(AnalysisLogObjects, RoundTripAndStrictParsing) {
     AnalysisLog log;
     log.width = 640;
