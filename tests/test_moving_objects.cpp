@@ -511,12 +511,19 @@ TEST(DetectionModes, IntegratedBeatsAfterStabilizationAndTheMeanRule) {
     s.frames = 100;
     const Clip c = fixture::make_clip(fixture::world_image(kSamples, 0), s);
     const Metrics integrated = fixture::evaluate(c, analyse(c, true).tracks);
-    MovingObjectParams mean;
+    // The rules compared on what they find, before the report rule on
+    // evidence over time (track_min_frames), which hides the mean rule's
+    // short false tracks (with it both have FAR 0.016 here).
+    MovingObjectParams robust0, mean;
+    robust0.tracker.min_report_frames = 0;
+    mean.tracker.min_report_frames = 0;
     mean.rule = "mean";
+    const Metrics robust_rule = fixture::evaluate(c, analyse(c, true, robust0).tracks);
     const Metrics paper_rule = fixture::evaluate(c, analyse(c, true, mean).tracks);
     const Metrics after = fixture::evaluate(c, detect_after(c, "identity"));
     print("seed 2, integrated (robust rule)", integrated);
-    print("seed 2, integrated, the paper's mean rule", paper_rule);
+    print("seed 2, integrated, robust rule, every track reported", robust_rule);
+    print("seed 2, integrated, the paper's mean rule, every track reported", paper_rule);
     print("seed 2, detection after stabilization", after);
     // Slow movers (< 1.2 px/frame: all people and the slow vehicles).
     EXPECT_GE(integrated.dr_slow(), after.dr_slow() + 0.08);
@@ -525,9 +532,9 @@ TEST(DetectionModes, IntegratedBeatsAfterStabilizationAndTheMeanRule) {
     // The paper's rule: on tracked points (tracking=lk) it finds nearly as
     // much (DR 0.989 against 0.992; with SIFT matched in every frame it was
     // 0.861), but pays in false alarms: FAR 0.266 against 0.016.
-    EXPECT_GE(integrated.dr(), paper_rule.dr() - 0.01);
-    EXPECT_GE(integrated.dr_slow(), paper_rule.dr_slow() - 0.01);
-    EXPECT_LE(integrated.far() + 0.15, paper_rule.far());
+    EXPECT_GE(robust_rule.dr(), paper_rule.dr() - 0.01);
+    EXPECT_GE(robust_rule.dr_slow(), paper_rule.dr_slow() - 0.01);
+    EXPECT_LE(robust_rule.far() + 0.15, paper_rule.far());
 }
 
 // A vehicle 40 % of the frame wide, 30 % high, full of texture, crosses the

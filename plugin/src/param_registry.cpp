@@ -239,7 +239,7 @@ std::vector<Entry> track_entries() {
         D("track_stitch_radius", kTracks, AT(double, analysis.objects.tracker.stitch_radius), 0, 100000,
           "... within this (+0.2 px per gap frame)"),
         I("track_min_frames", kTracks, AT(int, analysis.objects.tracker.min_report_frames), 0, 100000,
-          "offline: tracks measured in fewer frames are not reported (0 = off)"),
+          "offline: tracks measured in fewer frames are not reported (evidence over time; 0 = off)"),
         I("track_backfill", kTracks, AT(int, analysis.objects.tracker.backfill), 0, 100000,
           "offline: a track is extended back over the ground this many frames at most (detection lags an object's "
           "appearance)"),

@@ -113,8 +113,8 @@ struct TrackerParams {
     // frame and off every other reported track.
     int backfill = 30;
     // Offline: a track measured in fewer frames than this is not reported
-    // (evidence consistent over time; 0 = off).
-    int min_report_frames = 0;
+    // (evidence consistent over time; 0 = off). 20: see README "Defaults".
+    int min_report_frames = 20;
 };
 
 // Measurement noise (std, px) of the centre of a w x h box: localisation
