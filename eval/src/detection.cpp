@@ -62,6 +62,131 @@ std::vector<std::pair<int, int>> minCostAssignment(const std::vector<std::vector
 
 }  // namespace
 
+namespace {
+
+// (a) The paper's per-frame one-to-one matching; `kept` gets the detections
+// that count (unmatched ones matching an ignore box are dropped).
+FrameDetection paperFrame(int f, const std::vector<const MotRow*>& g, const std::vector<const MotRow*>& det,
+                          const std::vector<const MotRow*>& ignore, double tau, std::vector<const MotRow*>& kept) {
+    FrameDetection fd;
+    fd.frame = f;
+    const auto pairs = minCostAssignment(distances(g, det, tau));
+    std::vector<char> det_matched(det.size(), 0);
+    for (const auto& p : pairs) det_matched[p.second] = 1;
+    std::vector<const MotRow*> unmatched;
+    std::vector<int> unmatched_idx;
+    for (size_t j = 0; j < det.size(); ++j)
+        if (!det_matched[j]) {
+            unmatched.push_back(det[j]);
+            unmatched_idx.push_back(int(j));
+        }
+    std::vector<char> dropped(det.size(), 0);
+    if (!ignore.empty() && !unmatched.empty())
+        for (const auto& p : minCostAssignment(distances(ignore, unmatched, tau))) {
+            dropped[unmatched_idx[p.second]] = 1;
+            ++fd.ignored;
+        }
+    kept.clear();
+    for (size_t j = 0; j < det.size(); ++j)
+        if (!dropped[j]) kept.push_back(det[j]);
+    fd.gt = int(g.size());
+    fd.detections = int(kept.size());
+    fd.tp = int(pairs.size());
+    fd.fn = fd.gt - fd.tp;
+    fd.fp = fd.detections - fd.tp;
+    return fd;
+}
+
+// (b) CLEAR-MOT, py-motmetrics' MOTAccumulator.update.
+struct ClearMot {
+    std::map<int, int> last;  // object id -> last matched track id
+    double dist_sum = 0;
+
+    void update(const std::vector<const MotRow*>& g, const std::vector<const MotRow*>& d, double tau,
+                DetectionSummary& s) {
+        auto dist = distances(g, d, tau);
+        std::vector<char> om(g.size(), 0), hm(d.size(), 0);
+        if (!g.empty() && !d.empty()) {
+            keepLastPairs(g, d, dist, om, hm, s);
+            for (size_t i = 0; i < g.size(); ++i)
+                for (size_t j = 0; j < d.size(); ++j)
+                    if (om[i] || hm[j]) dist[i][j] = kNaN;
+            for (const auto& p : minCostAssignment(dist)) {
+                const int o = g[p.first]->id, h = d[p.second]->id;
+                auto it = last.find(o);
+                if (it != last.end() && it->second != h)
+                    ++s.switches;
+                else
+                    ++s.matches;
+                dist_sum += dist[p.first][p.second];
+                om[p.first] = hm[p.second] = 1;
+                last[o] = h;
+            }
+        }
+        for (char x : om) s.mot_fn += !x;
+        for (char x : hm) s.mot_fp += !x;
+    }
+
+    // Objects still within the gate of the track they matched last keep it.
+    void keepLastPairs(const std::vector<const MotRow*>& g, const std::vector<const MotRow*>& d,
+                       const std::vector<std::vector<double>>& dist, std::vector<char>& om, std::vector<char>& hm,
+                       DetectionSummary& s) {
+        for (size_t i = 0; i < g.size(); ++i) {
+            auto it = last.find(g[i]->id);
+            if (it == last.end()) continue;
+            for (size_t j = 0; j < d.size(); ++j) {
+                if (hm[j] || d[j]->id != it->second) continue;
+                if (std::isfinite(dist[i][j])) {
+                    om[i] = hm[j] = 1;
+                    ++s.matches;
+                    dist_sum += dist[i][j];
+                }
+                break;
+            }
+        }
+    }
+};
+
+// Identity counts, then the global id assignment maximising IDTP.
+struct IdentityCounts {
+    std::map<int, int> ocs, hcs;
+    std::map<std::pair<int, int>, int> tps;
+
+    void add(const std::vector<const MotRow*>& g, const std::vector<const MotRow*>& d, double tau) {
+        for (const MotRow* r : g) ++ocs[r->id];
+        for (const MotRow* r : d) ++hcs[r->id];
+        const auto full = distances(g, d, tau);
+        for (size_t i = 0; i < g.size(); ++i)
+            for (size_t j = 0; j < d.size(); ++j)
+                if (std::isfinite(full[i][j])) ++tps[{g[i]->id, d[j]->id}];
+    }
+
+    void score(DetectionSummary& s) {
+        std::vector<int> oid, hid;
+        std::map<int, int> oi, hi;
+        for (const auto& [o, c] : ocs) {
+            oi[o] = int(oid.size());
+            oid.push_back(o);
+        }
+        for (const auto& [h, c] : hcs) {
+            hi[h] = int(hid.size());
+            hid.push_back(h);
+        }
+        if (!oid.empty() && !hid.empty()) {
+            std::vector<std::vector<double>> cost(oid.size(), std::vector<double>(hid.size(), kNaN));
+            for (const auto& [k, c] : tps) cost[oi[k.first]][hi[k.second]] = -double(c);
+            for (const auto& p : minCostAssignment(cost)) s.idtp += tps[{oid[p.first], hid[p.second]}];
+        }
+        s.idfn = s.gt_boxes - s.idtp;
+        s.idfp = s.detections - s.idtp;
+        s.idf1 = s.gt_boxes + s.detections > 0 ? 2.0 * s.idtp / (s.gt_boxes + s.detections) : 0.0;
+        s.idp = s.detections > 0 ? double(s.idtp) / s.detections : 0.0;
+        s.idr = s.gt_boxes > 0 ? double(s.idtp) / s.gt_boxes : 0.0;
+    }
+};
+
+}  // namespace
+
 DetectionSummary evaluateDetections(const std::vector<MotRow>& gt, const std::vector<MotRow>& tracks, int frames,
                                     double tau) {
     if (!(tau > 0.0 && tau <= 1.0)) throw std::invalid_argument("IoU threshold must be in (0, 1]");
@@ -74,44 +199,12 @@ DetectionSummary evaluateDetections(const std::vector<MotRow>& gt, const std::ve
     const auto D = byFrame(tracks, frames, "tracks", [](const MotRow&) { return true; });
 
     std::set<int> objects;
-    // CLEAR-MOT state (py-motmetrics names).
-    std::map<int, int> m;  // object id -> last matched track id
-    double dist_sum = 0;
-    // Identity counts.
-    std::map<int, int> ocs, hcs;
-    std::map<std::pair<int, int>, int> tps;
-
+    ClearMot mot;
+    IdentityCounts ids;
+    std::vector<const MotRow*> d;
     for (int f = 1; f <= frames; ++f) {
-        FrameDetection fd;
-        fd.frame = f;
         const auto& g = G[f];
-        // (a) The paper's per-frame one-to-one matching.
-        const auto dg = distances(g, D[f], tau);
-        const auto pairs = minCostAssignment(dg);
-        std::vector<char> det_matched(D[f].size(), 0);
-        for (const auto& p : pairs) det_matched[p.second] = 1;
-        // Unmatched detections that match an ignore box are dropped.
-        std::vector<const MotRow*> unmatched;
-        std::vector<int> unmatched_idx;
-        for (size_t j = 0; j < D[f].size(); ++j)
-            if (!det_matched[j]) {
-                unmatched.push_back(D[f][j]);
-                unmatched_idx.push_back(int(j));
-            }
-        std::vector<char> dropped(D[f].size(), 0);
-        if (!I[f].empty() && !unmatched.empty())
-            for (const auto& p : minCostAssignment(distances(I[f], unmatched, tau))) {
-                dropped[unmatched_idx[p.second]] = 1;
-                ++fd.ignored;
-            }
-        std::vector<const MotRow*> d;
-        for (size_t j = 0; j < D[f].size(); ++j)
-            if (!dropped[j]) d.push_back(D[f][j]);
-        fd.gt = int(g.size());
-        fd.detections = int(d.size());
-        fd.tp = int(pairs.size());
-        fd.fn = fd.gt - fd.tp;
-        fd.fp = fd.detections - fd.tp;
+        const FrameDetection fd = paperFrame(f, g, D[f], I[f], tau, d);
         s.per_frame.push_back(fd);
         s.gt_boxes += fd.gt;
         s.detections += fd.detections;
@@ -120,78 +213,16 @@ DetectionSummary evaluateDetections(const std::vector<MotRow>& gt, const std::ve
         s.fp += fd.fp;
         s.fn += fd.fn;
         for (const MotRow* r : g) objects.insert(r->id);
-
-        // (b) CLEAR-MOT, py-motmetrics' MOTAccumulator.update.
-        auto dist = distances(g, d, tau);
-        std::vector<char> om(g.size(), 0), hm(d.size(), 0);
-        if (!g.empty() && !d.empty()) {
-            for (size_t i = 0; i < g.size(); ++i) {
-                auto it = m.find(g[i]->id);
-                if (it == m.end()) continue;
-                for (size_t j = 0; j < d.size(); ++j) {
-                    if (hm[j] || d[j]->id != it->second) continue;
-                    if (std::isfinite(dist[i][j])) {
-                        om[i] = hm[j] = 1;
-                        ++s.matches;
-                        dist_sum += dist[i][j];
-                    }
-                    break;
-                }
-            }
-            for (size_t i = 0; i < g.size(); ++i)
-                for (size_t j = 0; j < d.size(); ++j)
-                    if (om[i] || hm[j]) dist[i][j] = kNaN;
-            for (const auto& p : minCostAssignment(dist)) {
-                const int o = g[p.first]->id, h = d[p.second]->id;
-                auto it = m.find(o);
-                if (it != m.end() && it->second != h)
-                    ++s.switches;
-                else
-                    ++s.matches;
-                dist_sum += dist[p.first][p.second];
-                om[p.first] = hm[p.second] = 1;
-                m[o] = h;
-            }
-        }
-        for (char x : om) s.mot_fn += !x;
-        for (char x : hm) s.mot_fp += !x;
-
-        // Identity counts.
-        for (const MotRow* r : g) ++ocs[r->id];
-        for (const MotRow* r : d) ++hcs[r->id];
-        const auto full = distances(g, d, tau);
-        for (size_t i = 0; i < g.size(); ++i)
-            for (size_t j = 0; j < d.size(); ++j)
-                if (std::isfinite(full[i][j])) ++tps[{g[i]->id, d[j]->id}];
+        mot.update(g, d, tau, s);
+        ids.add(g, d, tau);
     }
     s.gt_objects = int(objects.size());
     s.dr = s.tp + s.fn > 0 ? double(s.tp) / (s.tp + s.fn) : 0.0;
     s.far = s.tp + s.fp > 0 ? double(s.fp) / (s.tp + s.fp) : 0.0;
     s.fp_per_frame = double(s.fp) / frames;
     s.mota = s.gt_boxes > 0 ? 1.0 - double(s.mot_fn + s.mot_fp + s.switches) / s.gt_boxes : 0.0;
-    s.motp = s.matches + s.switches > 0 ? 1.0 - dist_sum / (s.matches + s.switches) : 0.0;
-
-    // Global id assignment maximising IDTP.
-    std::vector<int> oid, hid;
-    std::map<int, int> oi, hi;
-    for (const auto& [o, c] : ocs) {
-        oi[o] = int(oid.size());
-        oid.push_back(o);
-    }
-    for (const auto& [h, c] : hcs) {
-        hi[h] = int(hid.size());
-        hid.push_back(h);
-    }
-    if (!oid.empty() && !hid.empty()) {
-        std::vector<std::vector<double>> cost(oid.size(), std::vector<double>(hid.size(), kNaN));
-        for (const auto& [k, c] : tps) cost[oi[k.first]][hi[k.second]] = -double(c);
-        for (const auto& p : minCostAssignment(cost)) s.idtp += tps[{oid[p.first], hid[p.second]}];
-    }
-    s.idfn = s.gt_boxes - s.idtp;
-    s.idfp = s.detections - s.idtp;
-    s.idf1 = s.gt_boxes + s.detections > 0 ? 2.0 * s.idtp / (s.gt_boxes + s.detections) : 0.0;
-    s.idp = s.detections > 0 ? double(s.idtp) / s.detections : 0.0;
-    s.idr = s.gt_boxes > 0 ? double(s.idtp) / s.gt_boxes : 0.0;
+    s.motp = s.matches + s.switches > 0 ? 1.0 - mot.dist_sum / (s.matches + s.switches) : 0.0;
+    ids.score(s);
     return s;
 }
 
