@@ -270,16 +270,13 @@ struct HeaderSeen {
 // width, height, fps, frames, analysis; false for another key.
 bool parse_header_record(const Tokens& t, int line_no, AnalysisLog& log, HeaderSeen& seen) {
     const auto& key = t[0];
-    if (key == "width") {
+    if (key == "width" || key == "height") {
         want_fields(t, 2, line_no);
-        log.width = parse_num<int>(t[1], line_no, "width");
-        seen.width = log.width > 0;
-        if (!seen.width) throw LogError(line_no, "width must be positive");
-    } else if (key == "height") {
-        want_fields(t, 2, line_no);
-        log.height = parse_num<int>(t[1], line_no, "height");
-        seen.height = log.height > 0;
-        if (!seen.height) throw LogError(line_no, "height must be positive");
+        const std::string name(key);
+        const int v = parse_num<int>(t[1], line_no, name.c_str());
+        if (v <= 0) throw LogError(line_no, name + " must be positive");
+        (key == "width" ? log.width : log.height) = v;
+        (key == "width" ? seen.width : seen.height) = true;
     } else if (key == "fps") {
         want_fields(t, 2, line_no);
         const auto slash = t[1].find('/');

@@ -90,12 +90,12 @@ void list_params(const Plugin& plugin, bool all) {
             runtime_error("plugin failed in param_info(" + std::to_string(i) + "): " + api.last_error(nullptr));
         const char* g = grouped ? api.param_group(i) : nullptr;
         const std::string group = g ? g : "";
-        const auto it = std::find(groups.begin(), groups.end(), group);
-        if (it == groups.end()) {
+        const size_t at = static_cast<size_t>(std::find(groups.begin(), groups.end(), group) - groups.begin());
+        if (at == groups.size()) {
             groups.push_back(group);
             by_group.emplace_back();
         }
-        by_group[static_cast<size_t>(std::find(groups.begin(), groups.end(), group) - groups.begin())].push_back(describe(pi));
+        by_group[at].push_back(describe(pi));
     }
     std::printf("Parameters of %s (%s):\n", plugin.path().c_str(), api.version_string ? api.version_string() : "");
     const auto common = std::find(groups.begin(), groups.end(), "common");
