@@ -11,6 +11,7 @@ add_library(aerostab_core STATIC
   src/analysis_log.cpp
   src/camera_path.cpp
   src/smoother.cpp
+  src/l1_path.cpp
   src/zoom.cpp
   src/border_filler.cpp
   src/render_plan.cpp
@@ -37,3 +38,6 @@ add_library(aerostab_core STATIC
 target_include_directories(aerostab_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(aerostab_core PUBLIC ${OpenCV_LIBS} Eigen3::Eigen)
 target_include_directories(aerostab_core SYSTEM PUBLIC ${OpenCV_INCLUDE_DIRS})
+# COIN-OR Clp: the LP solver of the L1 camera path (l1_path.cpp).
+pkg_check_modules(CLP REQUIRED IMPORTED_TARGET clp)
+target_link_libraries(aerostab_core PRIVATE PkgConfig::CLP)

@@ -9,6 +9,7 @@ PACKAGES=(
   libopencv-dev libeigen3-dev
   libavformat-dev libavcodec-dev libswscale-dev libavutil-dev
   libgtest-dev
+  coinor-libclp-dev  # the L1 camera path (core/src/l1_path.cpp): COIN-OR Clp, the LP solver
   libbenchmark-dev  # bench/core_bench (optional target, built when found; make bench runs it)
   ffmpeg            # test clips and the vid.stab / deshake baselines
   libopencv-videostab-dev  # aeroeval videostab: the OpenCV baseline (libopencv-dev pulls it in too)

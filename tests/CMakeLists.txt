@@ -62,6 +62,12 @@ target_compile_definitions(param_registry_tests PRIVATE AEROSTAB_PLUGIN_PATH="$<
 add_dependencies(param_registry_tests aerostab_plugin)
 gtest_discover_tests(param_registry_tests DISCOVERY_TIMEOUT 60)
 
+# The camera path (core's l1_path, render_plan, zoom) and the plugin's path CSV.
+add_executable(camera_path_tests test_camera_path.cpp ${PROJECT_SOURCE_DIR}/plugin/src/path_csv.cpp)
+target_include_directories(camera_path_tests PRIVATE ${PROJECT_SOURCE_DIR}/plugin/src)
+target_link_libraries(camera_path_tests PRIVATE aerostab_core GTest::gtest_main)
+gtest_discover_tests(camera_path_tests DISCOVERY_TIMEOUT 60)
+
 foreach(sub host eval e2e frei0r)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${sub}/CMakeLists.txt)
     add_subdirectory(${sub})

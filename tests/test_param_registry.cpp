@@ -150,7 +150,7 @@ TEST(ParamRegistry, GroupsAndTheCommonFew) {
         ASSERT_NE(g, nullptr);
         if (std::string(g) == "common") common.insert(plugin::param_info(i)->name);
     }
-    for (const char* want : {"smoothing", "zoom", "border", "detect", "log"}) EXPECT_TRUE(common.count(want)) << want;
+    for (const char* want : {"smoothness", "zoom", "border", "detect", "log"}) EXPECT_TRUE(common.count(want)) << want;
     EXPECT_LE(common.size(), 12u);
     EXPECT_EQ(plugin::param_group(-1), nullptr);
     EXPECT_EQ(plugin::param_group(plugin::param_count()), nullptr);

@@ -239,7 +239,7 @@ TEST(PluginPlanar, ColourEdgeStaysOnTheLumaEdgeAfterRotation) {
             ch[2].convertTo(in.p[1], CV_8U, 224.0 / 255.0, 128 * (1 - 224.0 / 255.0));
             ch[1].convertTo(in.p[2], CV_8U, 224.0 / 255.0, 128 * (1 - 224.0 / 255.0));
         }
-        Session s(api, log, {{"border", "replicate"}, {"smoothing", "4"}});
+        Session s(api, log, {{"border", "replicate"}, {"smoother", "gaussian"}, {"smoothing", "4"}});
         const aerostab_stream_info si = info(W, H, AEROSTAB_PIX_YUV420P, 9, AEROSTAB_RANGE_LIMITED, siting);
         ASSERT_EQ(api->begin_render(s.inst, &si), AEROSTAB_OK) << s.error();
         Yuv out = like(in);

@@ -39,6 +39,7 @@ AnalysisLog shaky_pan(int n, double shake) {
 TEST(RenderPlan, RemovesShakeKeepsPan) {
     const AnalysisLog log = shaky_pan(150, 3.0);
     RenderParams p;
+    p.smoother = "gaussian";
     p.border = "black";
     const RenderPlan plan = plan_render(log, p);
     ASSERT_EQ(plan.corrections.size(), 150u);

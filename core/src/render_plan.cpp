@@ -5,6 +5,7 @@
 #include <stdexcept>
 
 #include "aerostab/camera_path.hpp"
+#include "aerostab/l1_path.hpp"
 #include "aerostab/smoother.hpp"
 #include "aerostab/zoom.hpp"
 
@@ -37,46 +38,132 @@ int clamp_corrections(const std::vector<Similarity>& views, std::vector<Similari
     return cut;
 }
 
+
+// The automatic crop budget, vid.stab's rule (optzoom=1) on our motion: the
+// zoom that hides the translation of 98% of the corrections a reference
+// smoothing would need (the 1st and 99th percentiles, per axis), within
+// [1, max_zoom]. Rotation is left to the path, which keeps inside it.
+double automatic_budget(const std::vector<Similarity>& views, const std::vector<size_t>& shots,
+                        const RenderParams& p, int w, int h) {
+    if (p.zoom_reference <= 0) return p.max_zoom;
+    const auto ref = GaussianSmoother(p.zoom_reference).smooth_path(views, shots);
+    std::vector<double> tx, ty;
+    for (const auto& c : corrections(views, ref)) tx.push_back(c.tx), ty.push_back(c.ty);
+    if (tx.empty()) return 1.0;
+    auto reach = [](std::vector<double>& t) {
+        const size_t lo = static_cast<size_t>(0.01 * t.size()), hi = std::min(t.size() - 1, t.size() - 1 - lo);
+        std::nth_element(t.begin(), t.begin() + lo, t.end());
+        const double low = t[lo];
+        std::nth_element(t.begin(), t.begin() + hi, t.end());
+        return std::max(t[hi], -low);
+    };
+    const double z = 1.0 + 2.0 * std::max(reach(tx) / w, reach(ty) / h) * (p.smoothness / 50.0);
+    return std::clamp(z, 1.0, p.max_zoom);
+}
+
+// A low-pass smoother, then limited to the budget: limit, re-smooth what
+// the limit bent, and repeat, so the result stays smooth where it can and
+// inside the zoom budget everywhere.
+void smooth_within_budget(RenderPlan& plan, const Smoother& smoother, const std::vector<size_t>& shots,
+                          double budget, int w, int h) {
+    for (int round = 0; round < 6; ++round) {
+        const int cut = clamp_corrections(plan.views, plan.intended, budget, w, h);
+        if (round == 0) plan.limited_frames = cut;
+        if (cut == 0) break;
+        if (round < 5) plan.intended = smoother.smooth_path(plan.intended, shots);
+        else break;
+    }
+    clamp_corrections(plan.views, plan.intended, budget, w, h);
+}
+
+// Frames where the camera means to stay put (hover, tripod): the measured
+// path low-passed over about two seconds moves less than kHoldSpeed corner px
+// per frame, for at least kHoldFrames frames in a row. A slow pan of 0.2 px
+// per frame (a frame width in a minute at 640 px) is not held.
+constexpr double kHoldSpeed = 0.1;  // at a 400 px half diagonal; scaled with the frame
+constexpr int kHoldFrames = 30;
+constexpr double kHoldGain = 20.0;   // the D1 weight of a held frame, times the usual
+
+std::vector<double> held_frames(const std::vector<Similarity>& views, const std::vector<size_t>& shots, int w,
+                                int h) {
+    const double r = std::hypot(w, h) * 0.5;
+    const auto slow = GaussianSmoother(45).smooth_path(views, shots);
+    const PathSignals s = to_signals(slow);
+    const size_t n = views.size();
+    std::vector<char> still(n, 0);
+    for (size_t k = 1; k + 1 < n; ++k) {
+        const double dx = 0.5 * (s.x[k + 1] - s.x[k - 1]), dy = 0.5 * (s.y[k + 1] - s.y[k - 1]);
+        const double da = 0.5 * (s.angle[k + 1] - s.angle[k - 1]) * r;
+        const double dl = 0.5 * (s.log_scale[k + 1] - s.log_scale[k - 1]) * r;
+        still[k] = std::sqrt(dx * dx + dy * dy + da * da + dl * dl) < kHoldSpeed * r / 400.0;
+    }
+    if (n > 1) still[0] = still[1], still[n - 1] = still[n - 2];
+    std::vector<double> hold(n, 1.0);
+    for (size_t k = 0; k < n;) {
+        size_t e = k;
+        while (e < n && still[e]) ++e;
+        if (e - k >= static_cast<size_t>(kHoldFrames))
+            std::fill(hold.begin() + k, hold.begin() + e, kHoldGain);
+        k = e == k ? k + 1 : e;
+    }
+    return hold;
+}
+
+// The L1 path inside the crop room, its joints then rounded by a Gaussian of
+// radius `smoothing` kept inside the same room. The L1 pieces alone are
+// straight or parabolic with short turns, which a viewer (and the 1 s
+// residual-shake measure) sees as small jerks; rounded, they are steadier
+// than either part alone at the same crop (docs/camera_path.md).
+void smooth_l1(RenderPlan& plan, const RenderParams& p, const std::vector<size_t>& shots, bool crop, double budget,
+               int w, int h) {
+    // The crop the path may use: the zoom asked for, or the budget; with
+    // painted borders the budget is room to smooth in, not a zoom.
+    const double room = crop && p.zoom >= 1.0 ? p.zoom : std::max(budget, p.zoom);
+    L1PathParams lp;
+    lp.max_correction[0] = lp.max_correction[1] = p.max_shift;
+    lp.max_correction[2] = p.max_angle * M_PI / 180.0 * std::hypot(w, h) * 0.5;
+    std::vector<double> hold;
+    if (p.lock == "on") hold.assign(plan.views.size(), kHoldGain);
+    else if (p.lock == "auto") hold = held_frames(plan.views, shots, w, h);
+    plan.held_frames = static_cast<int>(std::count(hold.begin(), hold.end(), kHoldGain));
+    plan.intended = l1_smooth_path(plan.views, shots, w, h, room, lp, hold, &plan.solver);
+    const int radius = static_cast<int>(std::lround(p.smoothing * p.smoothness / 50.0));
+    if (radius > 0) {
+        const GaussianSmoother round(radius);
+        plan.intended = round.smooth_path(plan.intended, shots);
+        smooth_within_budget(plan, round, shots, room, w, h);
+    } else {
+        plan.limited_frames = clamp_corrections(plan.views, plan.intended, room, w, h);
+    }
+}
+
 }  // namespace
 
 RenderPlan plan_render(const AnalysisLog& log, const RenderParams& p) {
-    const auto smoother = make_smoother(p.smoother, p.smoothing);
-    if (!smoother) throw std::invalid_argument("unknown smoother '" + p.smoother + "' or negative smoothing");
+    const bool l1 = p.smoother == "l1";
+    const auto smoother = l1 ? nullptr : make_smoother(p.smoother, p.smoothing);
+    if (!l1 && !smoother) throw std::invalid_argument("unknown smoother '" + p.smoother + "' or negative smoothing");
     if (p.border != "black" && p.border != "replicate" && p.border != "crop")
         throw std::invalid_argument("unknown border mode '" + p.border + "'");
     if (!(p.zoom == 0.0 || p.zoom >= 1.0)) throw std::invalid_argument("zoom must be 0 (auto) or >= 1");
     if (!(p.max_zoom >= 1.0)) throw std::invalid_argument("max_zoom must be >= 1");
+    if (p.lock != "auto" && p.lock != "on" && p.lock != "off")
+        throw std::invalid_argument("lock must be auto, on or off");
+    if (!(p.smoothness >= 0.0 && p.smoothness <= 100.0)) throw std::invalid_argument("smoothness must be 0..100");
     const int w = log.width, h = log.height;
 
     RenderPlan plan;
     plan.views = accumulate_views(usable_motions(log.frames));
     const std::vector<size_t> shots = shot_starts(log.frames);
-    plan.intended = smoother->smooth_path(plan.views, shots);
-
-    const bool auto_zoom = p.border == "crop" && p.zoom == 0.0;
-    double budget = p.max_zoom;
-    if (auto_zoom && p.zoom_reference > 0) {
-        const auto ref = GaussianSmoother(p.zoom_reference).smooth_path(plan.views, shots);
-        std::vector<double> z;
-        for (const auto& c : corrections(plan.views, ref)) z.push_back(required_zoom(c, w, h));
-        if (!z.empty()) {
-            const size_t q = std::min(z.size() - 1, static_cast<size_t>(0.99 * z.size()));
-            std::nth_element(z.begin(), z.begin() + q, z.end());
-            budget = std::clamp(z[q], 1.0, p.max_zoom);
-        }
-    }
+    const bool crop = p.border == "crop";
+    const bool auto_zoom = crop && p.zoom == 0.0;
+    const double budget = auto_zoom || (l1 && !crop) ? automatic_budget(plan.views, shots, p, w, h) : p.max_zoom;
     plan.zoom_budget = budget;
-    if (auto_zoom) {
-        // Limit, re-smooth what the limit bent, and repeat: the result stays
-        // smooth where it can and inside the zoom budget everywhere.
-        for (int round = 0; round < 6; ++round) {
-            const int cut = clamp_corrections(plan.views, plan.intended, budget, w, h);
-            if (round == 0) plan.limited_frames = cut;
-            if (cut == 0) break;
-            if (round < 5) plan.intended = smoother->smooth_path(plan.intended, shots);
-            else break;
-        }
-        clamp_corrections(plan.views, plan.intended, budget, w, h);
+    if (l1) {
+        smooth_l1(plan, p, shots, crop, budget, w, h);
+    } else {
+        plan.intended = smoother->smooth_path(plan.views, shots);
+        if (auto_zoom) smooth_within_budget(plan, *smoother, shots, budget, w, h);
     }
 
     const auto raw = corrections(plan.views, plan.intended);

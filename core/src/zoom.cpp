@@ -27,3 +27,43 @@ double required_zoom(const Similarity& correction, int width, int height) {
 }
 
 }  // namespace aerostab
+
+namespace aerostab {
+
+namespace {
+
+// [lo, hi] of offsets t with fits(t), around t = 0 (which fits), to 1e-4 of `scale`.
+template <class Fits>
+AxisRange fitting_range(Fits fits, double scale) {
+    auto edge = [&](double dir) {
+        double in = 0.0, out = scale;
+        while (fits(dir * out) && out < 64 * scale) in = out, out *= 2;
+        if (fits(dir * out)) return dir * out;
+        for (int i = 0; i < 40 && out - in > 1e-4 * scale; ++i) {
+            const double mid = 0.5 * (in + out);
+            (fits(dir * mid) ? in : out) = mid;
+        }
+        return dir * in;
+    };
+    return {edge(-1.0), edge(1.0)};
+}
+
+}  // namespace
+
+CropRoom crop_room(const Similarity& view, const Similarity& intended, double zoom, int width, int height) {
+    const double s = intended.scale(), angle = intended.angle();
+    auto fits_with = [&](double ds, double da, double dx, double dy) {
+        const Similarity v = Similarity::from_params(s * std::exp(ds), angle + da, intended.tx + dx, intended.ty + dy);
+        return required_zoom(v.inverse().after(view), width, height) <= zoom + 1e-9;
+    };
+    const double nan = std::numeric_limits<double>::quiet_NaN();
+    if (!fits_with(0, 0, 0, 0)) return {{nan, nan}, {nan, nan}, {nan, nan}, {nan, nan}};
+    const double r = std::hypot(width, height) * 0.5;
+    const AxisRange x = fitting_range([&](double t) { return fits_with(0, 0, t, 0); }, 1.0);
+    const AxisRange y = fitting_range([&](double t) { return fits_with(0, 0, 0, t); }, 1.0);
+    const AxisRange a = fitting_range([&](double t) { return fits_with(0, t, 0, 0); }, 1.0 / r);
+    const AxisRange l = fitting_range([&](double t) { return fits_with(t, 0, 0, 0); }, 1.0 / r);
+    return {x, y, a, l};
+}
+
+}  // namespace aerostab

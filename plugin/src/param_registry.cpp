@@ -81,6 +81,8 @@ Entry common(Entry e) {
 std::vector<Entry> analysis_entries() {
     return {
         common(S("log", kOutput, AT(std::string, log), "analysis log path: written by pass 1, read by pass 2")),
+        S("path_csv", kOutput, AT(std::string, path_csv),
+          "pass 2 writes the camera path here as CSV: measured, intended, crop room per axis (aeroeval plot-path)"),
         common(I("analysis_width", kAnalysis, AT(int, analysis.analysis_width), 0, 8192,
                  "analyse frames downscaled to this width (0 = full size)")),
         E("tracking", kAnalysis, AT(std::string, analysis.tracking), "lk|match",
@@ -249,16 +251,29 @@ std::vector<Entry> track_entries() {
 // Pass 2 (render) and the output.
 std::vector<Entry> render_entries() {
     return {
-        common(E("smoother", kRender, AT(std::string, render.smoother), "gaussian|median|median+gaussian",
-                 "path smoother separating intended motion from shake")),
-        common(I("smoothing", kRender, AT(int, render.smoothing), 0, 1000, "smoothing radius in frames (window 2r+1)")),
+        common(E("smoother", kRender, AT(std::string, render.smoother), "l1|gaussian|median|median+gaussian",
+                 "camera path: l1 = the smoothest path inside the crop (Grundmann et al., an LP), its joints rounded "
+                 "by a Gaussian of radius `smoothing`; the others low-pass the path and are then limited to the crop")),
+        common(D("smoothness", kRender, AT(double, render.smoothness), 0, 100,
+                 "how much crop the path may spend: 50 = the zoom vid.stab's optzoom would pick, 100 = twice its "
+                 "margin, 0 = no stabilization; the rounding radius scales with it")),
+        common(E("lock", kRender, AT(std::string, render.lock), "auto|on|off",
+                 "l1: hold the view still where the camera means to stay put (auto: spans of about zero intended "
+                 "motion, such as a hover; on: everywhere the crop allows)")),
+        I("smoothing", kRender, AT(int, render.smoothing), 0, 1000,
+          "radius in frames: of the low-pass smoothers (window 2r+1); with l1 of the Gaussian that rounds its joints"),
         common(E("border", kRender, AT(std::string, render.border), "crop|black|replicate",
                  "crop: zoom so no border shows; black/replicate: fill uncovered pixels")),
         common(D("zoom", kRender, AT(double, render.zoom), 0, 4, "fixed zoom >= 1, or 0 = automatic (crop)")),
-        common(D("max_zoom", kRender, AT(double, render.max_zoom), 1, 4,
-                 "largest automatic zoom; corrections are limited to fit it")),
+        D("max_zoom", kRender, AT(double, render.max_zoom), 1, 4,
+          "largest automatic zoom; corrections are limited to fit it"),
         I("zoom_reference", kRender, AT(int, render.zoom_reference), 0, 1000,
-          "automatic zoom = what Gaussian smoothing of this radius needs (99th percentile); 0 = max_zoom"),
+          "automatic zoom: vid.stab's rule (hide the translation of 98% of the corrections) for a Gaussian path of "
+          "this radius; 0 = max_zoom"),
+        D("limit_shift", kRender, AT(double, render.max_shift), 0, 10000,
+          "l1: largest shift (px) the path may add to the camera's own, per axis; 0 = only the crop limits it"),
+        D("limit_angle", kRender, AT(double, render.max_angle), 0, 180,
+          "l1: largest rotation (degrees) the path may add to the camera's own; 0 = only the crop limits it"),
         E("interpolation", kRender, AT(std::string, interpolation), "bilinear|bicubic|nearest", "warp interpolation"),
         common(B("draw_tracks", kOutput, AT(bool, draw_tracks),
                  "pass 2: draw the tracks (red boxes and ids) on the output")),

@@ -21,6 +21,7 @@ struct Settings {
     AnalysisParams analysis;  // pass 1 (analysis.detect_objects follows `detect`)
     RenderParams render;      // pass 2
     std::string log;          // the log path
+    std::string path_csv;     // pass 2: write the render plan here (path_csv.hpp), if set
     std::string detect = "integrated";  // none | integrated | after
     std::string detect_registration = "identity";
     std::string interpolation = "bilinear";

@@ -27,6 +27,7 @@
 #include "frame_times.hpp"
 #include "number_text.hpp"
 #include "param_registry.hpp"
+#include "path_csv.hpp"
 
 using namespace aerostab;
 
@@ -635,6 +636,12 @@ aerostab_status api_begin_render(aerostab_instance* inst, const aerostab_stream_
             plan = plan_render(log, inst->settings.render);
         } catch (const std::invalid_argument& e) {
             return fail(inst, AEROSTAB_ERR_BAD_VALUE, e.what());
+        }
+        if (const std::string& csv = inst->settings.path_csv; !csv.empty()) {
+            std::string why;
+            if (!aerostab_common::write_file_atomically(csv, plugin::path_csv_text(plan, info->width, info->height,
+                                                                  inst->settings.render.smoother), why))
+                return fail(inst, AEROSTAB_ERR_IO, "cannot write path_csv " + csv + ": " + why);
         }
         inst->rendering_timed = true;
         inst->warp_ms = 0;

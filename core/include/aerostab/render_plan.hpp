@@ -7,20 +7,36 @@
 #include <vector>
 
 #include "aerostab/analysis_log.hpp"
+#include "aerostab/l1_path.hpp"
 #include "aerostab/similarity.hpp"
 
 namespace aerostab {
 
 struct RenderParams {
-    std::string smoother = "gaussian";
-    int smoothing = 15;          // radius in frames (window 2r+1)
+    std::string smoother = "l1";  // l1 (l1_path.hpp) | gaussian | median | median+gaussian
+    // The low-pass smoothers' radius in frames (window 2r+1); with l1, the
+    // radius of the Gaussian that rounds the L1 path's joints (0 = none).
+    int smoothing = 15;
     std::string border = "crop"; // black | replicate | crop
     double zoom = 0.0;           // 0 = automatic (crop only), else a fixed zoom >= 1
     double max_zoom = 1.1;       // upper bound of the automatic zoom; corrections are limited to fit it
-    // Automatic zoom: the 99th percentile of the zoom a gentle reference
-    // smoothing (Gaussian, this radius) would need; the real path is then as
-    // smooth as `smoothing` allows inside that crop. 0 = use max_zoom itself.
-    int zoom_reference = 6;
+    // Automatic zoom: vid.stab's rule (optzoom=1) on our own motion: the zoom
+    // that hides the translations of 98% of the corrections a Gaussian of
+    // this radius would need. The path then uses that crop as well as it can.
+    // 0 = use max_zoom itself.
+    int zoom_reference = 10;
+    // The one knob: how much crop the path may spend, relative to the rule
+    // above (50 = as vid.stab, 100 = twice its margin, 0 = no stabilization);
+    // the rounding radius scales with it too.
+    double smoothness = 50.0;
+    // Hold the camera still where it means to be (l1 only): auto = spans
+    // whose intended motion is about zero (hover, tripod), on = everywhere
+    // the crop allows, off.
+    std::string lock = "auto";
+    // Correction limits (l1 only; 0 = none): the largest shift (px) and
+    // rotation (degrees) the path may add to the camera's own.
+    double max_shift = 0.0;
+    double max_angle = 0.0;
 };
 
 struct RenderPlan {
@@ -30,6 +46,8 @@ struct RenderPlan {
     double zoom = 1.0;
     double zoom_budget = 1.0;             // what the automatic zoom was allowed
     int limited_frames = 0;               // frames whose correction was cut back to fit max_zoom
+    L1PathStats solver;                   // smoother l1: the LPs solved and their time
+    int held_frames = 0;                  // frames held still by the lock
 };
 
 // Throws std::invalid_argument on bad parameters.

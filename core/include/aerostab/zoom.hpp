@@ -16,3 +16,20 @@ double required_zoom(const Similarity& correction, int width, int height);
 inline Similarity zoom_about_centre(double z) { return Similarity{z, 0.0, 0.0, 0.0}; }
 
 }  // namespace aerostab
+
+namespace aerostab {
+
+// How far the intended view may move on each axis of the path signals
+// (camera_path.hpp: x, y, angle, log-scale), the other axes held, before the
+// crop of `zoom` leaves the frame: offsets [lo <= 0, hi >= 0] from the
+// intended value (radians for the angle). NaN when the intended view itself
+// shows a border.
+struct AxisRange {
+    double lo, hi;
+};
+struct CropRoom {
+    AxisRange x, y, angle, log_scale;
+};
+CropRoom crop_room(const Similarity& view, const Similarity& intended, double zoom, int width, int height);
+
+}  // namespace aerostab

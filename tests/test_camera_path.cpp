@@ -1,0 +1,236 @@
+// The camera path of pass 2: the L1-optimal path inside the crop (l1_path),
+// the automatic crop budget, the lock and the smoothness knob (render_plan),
+// the crop room (zoom), the path CSV (plugin/src/path_csv). Paths are made
+// with known shake, so every figure has a ground truth.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <sstream>
+#include <string>
+
+#include "aerostab/camera_path.hpp"
+#include "aerostab/l1_path.hpp"
+#include "aerostab/render_plan.hpp"
+#include "aerostab/zoom.hpp"
+#include "path_csv.hpp"
+
+using namespace aerostab;
+
+namespace {
+
+constexpr int kW = 640, kH = 480;
+
+// Views W_k of a camera panning (px/frame) with shake: sums of sinusoids in
+// x and y (px) and in rotation (radians), none slower than 0.5 Hz at 30 fps.
+std::vector<Similarity> shaky_views(int n, double pan, double shake, double rot_shake) {
+    std::vector<Similarity> v(n);
+    for (int k = 0; k < n; ++k) {
+        const double x = pan * k + shake * (0.6 * std::sin(k * 2 * M_PI / 9) + 0.4 * std::sin(k * 2 * M_PI / 47 + 1));
+        const double y = shake * (0.7 * std::cos(k * 2 * M_PI / 13) + 0.3 * std::sin(k * 2 * M_PI / 31));
+        const double a = rot_shake * std::sin(k * 2 * M_PI / 17 + 0.5);
+        v[k] = Similarity::from_params(1.0, a, x, y);
+    }
+    return v;
+}
+
+AnalysisLog log_of(const std::vector<Similarity>& views) {
+    AnalysisLog log;
+    log.width = kW;
+    log.height = kH;
+    log.fps_num = 30;
+    for (size_t k = 0; k < views.size(); ++k) {
+        FrameRecord f;
+        f.index = static_cast<int64_t>(k);
+        if (k == 0) {
+            f.flags = kFlagFirst;
+        } else {
+            const Similarity m = views[k].inverse().after(views[k - 1]);  // M_k = W_k^-1 W_{k-1}
+            f.scale = m.scale(), f.angle = m.angle(), f.tx = m.tx, f.ty = m.ty;
+            f.matches = 100, f.inliers = 90, f.confidence = 0.9;
+        }
+        log.frames.push_back(f);
+    }
+    return log;
+}
+
+// The residual shake of an output whose view path is `p`: the RMS distance
+// of its centre from its own 31-frame moving average (aeroeval shake's box
+// measure), over the frames whose window fits.
+double residual_shake(const std::vector<Similarity>& p) {
+    const PathSignals s = to_signals(p);
+    const int n = static_cast<int>(p.size()), h = 15;
+    double sum = 0;
+    int count = 0;
+    for (int k = h; k + h < n; ++k) {
+        double mx = 0, my = 0;
+        for (int j = -h; j <= h; ++j) mx += s.x[k + j], my += s.y[k + j];
+        mx /= 2 * h + 1, my /= 2 * h + 1;
+        sum += (s.x[k] - mx) * (s.x[k] - mx) + (s.y[k] - my) * (s.y[k] - my);
+        ++count;
+    }
+    return std::sqrt(sum / count);
+}
+
+double worst_zoom(const std::vector<Similarity>& views, const std::vector<Similarity>& intended) {
+    double z = 1.0;
+    for (const auto& c : corrections(views, intended)) z = std::max(z, required_zoom(c, kW, kH));
+    return z;
+}
+
+}  // namespace
+
+TEST(L1Path, HoldsAHoverStillWhenTheCropAllows) {
+    // 3 px of shake and 0.2 degrees of rotation, a 5% crop: room enough to hold the view.
+    const auto views = shaky_views(200, 0.0, 3.0, 0.2 * M_PI / 180);
+    L1PathStats st;
+    const auto path = l1_smooth_path(views, {0}, kW, kH, 1.05, L1PathParams{}, {}, &st);
+    EXPECT_EQ(st.failed, 0);
+    const PathSignals s = to_signals(path);
+    double worst = 0;
+    for (size_t k = 1; k < path.size(); ++k)
+        worst = std::max({worst, std::abs(s.x[k] - s.x[0]), std::abs(s.y[k] - s.y[0]),
+                          std::abs(s.angle[k] - s.angle[0]) * 400});
+    std::printf("[ figures  ] hover, 5%% crop: the path moves %.4f px at most; %d LPs, %.1f ms\n", worst, st.solves,
+                st.seconds * 1e3);
+    EXPECT_LT(worst, 0.05);
+    EXPECT_LE(worst_zoom(views, path), 1.05 + 1e-6);
+}
+
+TEST(L1Path, KeepsAPanAtItsRateAndStaysInsideTheCrop) {
+    const auto views = shaky_views(300, 2.0, 4.0, 0.3 * M_PI / 180);
+    const auto path = l1_smooth_path(views, {0}, kW, kH, 1.03, L1PathParams{});
+    const PathSignals s = to_signals(path);
+    // The crop holds everywhere (the LP is linearized in the rotation; the
+    // margin covers it), and the path runs at the pan's rate.
+    EXPECT_LE(worst_zoom(views, path), 1.03 + 1e-6);
+    const double rate = (s.x[250] - s.x[50]) / 200.0;
+    EXPECT_NEAR(rate, 2.0, 0.05);
+    EXPECT_LT(residual_shake(path), 0.25 * residual_shake(views));
+}
+
+TEST(L1Path, WindowsJoinWithoutAJump) {
+    // Windows of 150 frames (100 kept) against one LP over the whole clip.
+    const auto views = shaky_views(330, 1.0, 4.0, 0.2 * M_PI / 180);
+    L1PathParams one;
+    one.window = 1000;
+    one.keep = 997;
+    L1PathStats st;
+    const auto windowed = l1_smooth_path(views, {0}, kW, kH, 1.03, L1PathParams{}, {}, &st);
+    const auto whole = l1_smooth_path(views, {0}, kW, kH, 1.03, one);
+    EXPECT_EQ(st.solves, 3);
+    const PathSignals a = to_signals(windowed), b = to_signals(whole);
+    double jerk = 0;  // largest change of velocity, px/frame^2
+    for (size_t k = 1; k + 1 < a.x.size(); ++k)
+        jerk = std::max({jerk, std::abs(a.x[k + 1] - 2 * a.x[k] + a.x[k - 1]),
+                         std::abs(a.y[k + 1] - 2 * a.y[k] + a.y[k - 1])});
+    const double sa = residual_shake(windowed), sb = residual_shake(whole);
+    std::printf("[ figures  ] windowed %.3f px, one LP %.3f px residual shake; largest velocity change %.3f px/frame\n",
+                sa, sb, jerk);
+    EXPECT_LT(sa, sb * 1.15 + 0.02);
+    EXPECT_LT(jerk, 1.0);
+    EXPECT_LE(worst_zoom(views, windowed), 1.03 + 1e-6);
+}
+
+TEST(L1Path, CorrectionLimitsBoundTheDeviation) {
+    const auto views = shaky_views(150, 0.0, 6.0, 0.0);
+    L1PathParams p;
+    p.max_correction[0] = p.max_correction[1] = 1.5;
+    const auto path = l1_smooth_path(views, {0}, kW, kH, 1.05, p);
+    for (size_t k = 0; k < path.size(); ++k) {
+        EXPECT_LE(std::abs(path[k].tx - views[k].tx), 1.5 + 1e-6) << k;
+        EXPECT_LE(std::abs(path[k].ty - views[k].ty), 1.5 + 1e-6) << k;
+    }
+}
+
+TEST(PathPlan, L1IsSteadierThanGaussianAtTheSameZoom) {
+    const AnalysisLog log = log_of(shaky_views(300, 1.0, 4.0, 0.2 * M_PI / 180));
+    RenderParams l1, gauss;
+    gauss.smoother = "gaussian";
+    const RenderPlan a = plan_render(log, l1), b = plan_render(log, gauss);
+    EXPECT_DOUBLE_EQ(a.zoom_budget, b.zoom_budget);
+    const double sa = residual_shake(a.intended), sb = residual_shake(b.intended);
+    std::printf("[ figures  ] zoom %.4f / %.4f: l1 %.3f px, gaussian %.3f px (input %.3f)\n", a.zoom, b.zoom, sa, sb,
+                residual_shake(a.views));
+    EXPECT_LE(a.zoom, b.zoom_budget + 1e-9);
+    EXPECT_LT(sa, 0.8 * sb);
+    for (const auto& c : a.corrections) EXPECT_LE(required_zoom(c, kW, kH), 1.0 + 1e-6);
+}
+
+TEST(PathPlan, AutomaticZoomIsVidstabsRuleOnTheMotion) {
+    // Shake only in y, fast enough (period 4 frames) that the reference
+    // Gaussian removes all of it: the corrections are the shake, +-3 px, and
+    // vid.stab's rule zooms 1 + 2 * 3 / 480.
+    std::vector<Similarity> v(300);
+    for (int k = 0; k < 300; ++k) v[k] = Similarity::from_params(1, 0, 0, 3.0 * std::sin(k * M_PI / 2 + M_PI / 4));
+    RenderParams p;
+    const RenderPlan plan = plan_render(log_of(v), p);
+    EXPECT_NEAR(plan.zoom_budget, 1.0 + 2.0 * 3.0 * std::sqrt(0.5) / 480.0, 1.5e-3);
+    // smoothness 100 doubles the margin, 0 leaves the camera as it was.
+    p.smoothness = 100;
+    EXPECT_NEAR(plan_render(log_of(v), p).zoom_budget - 1.0, 2.0 * (plan.zoom_budget - 1.0), 1e-9);
+    p.smoothness = 0;
+    const RenderPlan none = plan_render(log_of(v), p);
+    EXPECT_DOUBLE_EQ(none.zoom, 1.0);
+    EXPECT_LT(residual_shake(none.intended), residual_shake(none.views) * 1.01 + 1e-3);
+}
+
+TEST(PathPlan, LockHoldsAHoverButNotASlowPan) {
+    RenderParams p;  // lock=auto
+    const RenderPlan hover = plan_render(log_of(shaky_views(240, 0.0, 2.0, 0.0)), p);
+    EXPECT_EQ(hover.held_frames, 240);
+    const RenderPlan slow = plan_render(log_of(shaky_views(240, 0.2, 2.0, 0.0)), p);
+    EXPECT_EQ(slow.held_frames, 0);
+    const PathSignals s = to_signals(slow.intended);
+    EXPECT_NEAR((s.x[200] - s.x[40]) / 160.0, 0.2, 0.03) << "the slow pan is followed";
+    p.lock = "off";
+    EXPECT_EQ(plan_render(log_of(shaky_views(240, 0.0, 2.0, 0.0)), p).held_frames, 0);
+}
+
+TEST(PathPlan, RejectsBadSettings) {
+    const AnalysisLog log = log_of(shaky_views(20, 0.0, 1.0, 0.0));
+    RenderParams p;
+    p.lock = "maybe";
+    EXPECT_THROW(plan_render(log, p), std::invalid_argument);
+    p = RenderParams{};
+    p.smoothness = 101;
+    EXPECT_THROW(plan_render(log, p), std::invalid_argument);
+}
+
+TEST(CropRoom, IsTheCropMarginOnEachAxis) {
+    const Similarity id = Similarity::identity();
+    const CropRoom r = crop_room(id, id, 1.02, kW, kH);
+    const double hx = (kW - 1) * 0.5, hy = (kH - 1) * 0.5;
+    EXPECT_NEAR(r.x.hi, hx * (1 - 1 / 1.02), 1e-3);
+    EXPECT_NEAR(r.x.lo, -r.x.hi, 1e-3);
+    EXPECT_NEAR(r.y.hi, hy * (1 - 1 / 1.02), 1e-3);
+    EXPECT_GT(r.angle.hi, 0.0);
+    EXPECT_LT(r.log_scale.lo, 0.0);  // a larger view (zoom out) runs out of room...
+    EXPECT_NEAR(r.log_scale.hi, std::log(1.02), 1e-4);  // ...a smaller one only at the crop's own zoom
+    EXPECT_TRUE(std::isnan(crop_room(id, Similarity::from_params(1, 0, 50, 0), 1.02, kW, kH).x.lo));
+}
+
+TEST(PathCsv, OneRowPerFrameWithTheCropRoom) {
+    const AnalysisLog log = log_of(shaky_views(60, 1.0, 2.0, 0.0));
+    const RenderPlan plan = plan_render(log, RenderParams{});
+    const std::string text = plugin::path_csv_text(plan, kW, kH, "l1");
+    std::istringstream in(text);
+    std::string line;
+    std::getline(in, line);
+    EXPECT_EQ(line.rfind("# aerostab path v1 width=640 height=480 zoom=", 0), 0u) << line;
+    int rows = 0, header = 0;
+    while (std::getline(in, line)) {
+        if (line[0] == '#') continue;
+        if (line.rfind("frame,", 0) == 0) { ++header; continue; }
+        int k;
+        double x, y, a, s, xs, ys, as, ss, xlo, xhi;
+        ASSERT_EQ(std::sscanf(line.c_str(), "%d,%lf,%lf,%lf,%lf,%lf,%lf,%lf,%lf,%lf,%lf", &k, &x, &y, &a, &s, &xs, &ys,
+                              &as, &ss, &xlo, &xhi), 11) << line;
+        EXPECT_EQ(k, rows);
+        EXPECT_NEAR(x, plan.views[k].tx, 1e-3);
+        EXPECT_LE(xlo, xs + 1e-3);
+        EXPECT_GE(xhi, xs - 1e-3);
+        ++rows;
+    }
+    EXPECT_EQ(header, 1);
+    EXPECT_EQ(rows, 60);
+}
