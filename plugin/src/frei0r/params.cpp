@@ -18,7 +18,7 @@ const f0r_param_info_t kParamInfo[kParamCount] = {
     {"border", F0R_PARAM_DOUBLE, "border mode: 0 crop (zoom in so no border shows), 0.5 black, 1 replicate edge"},
     {"zoom", F0R_PARAM_DOUBLE, "zoom: 0 automatic (with border crop), else a fixed zoom of 1 + value"},
     {"max_zoom", F0R_PARAM_DOUBLE, "largest automatic zoom: 1 + value (default 0.1 = 1.1)"},
-    {"smoother", F0R_PARAM_DOUBLE, "path smoother: 0 gaussian, 0.5 median, 1 median+gaussian"},
+    {"smoother", F0R_PARAM_DOUBLE, "camera path: 0 l1 (the smoothest path inside the crop), 0.33 gaussian, 0.67 median, 1 median+gaussian"},
     {"draw_tracks", F0R_PARAM_BOOL, "pass 2: draw the tracked moving objects (red boxes and ids) on the output"},
 };
 
@@ -29,6 +29,11 @@ double clamp01(double v) { return std::isfinite(v) ? std::min(1.0, std::max(0.0,
 const char* choice3(double v, const char* a, const char* b, const char* c) {
     const long i = std::lround(clamp01(v) * 2.0);
     return i == 0 ? a : i == 1 ? b : c;
+}
+
+const char* choice4(double v, const char* a, const char* b, const char* c, const char* d) {
+    const long i = std::lround(clamp01(v) * 3.0);
+    return i == 0 ? a : i == 1 ? b : i == 2 ? c : d;
 }
 
 // The double settings by index (NULL for analyze's bool-as-double is fine too).
@@ -60,7 +65,7 @@ AbiParams to_abi(const Settings& s) {
         {"border", choice3(s.border, "crop", "black", "replicate")},
         {"zoom", zoom > 0.0 ? num_text(1.0 + zoom) : std::string("0")},
         {"max_zoom", num_text(1.0 + clamp01(s.max_zoom))},
-        {"smoother", choice3(s.smoother, "gaussian", "median", "median+gaussian")},
+        {"smoother", choice4(s.smoother, "l1", "gaussian", "median", "median+gaussian")},
         {"draw_tracks", s.draw_tracks >= 0.5 ? "1" : "0"},
     };
 }
