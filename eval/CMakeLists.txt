@@ -14,10 +14,12 @@ add_library(aerostab_eval STATIC
   src/flow_refine.cpp
   src/frame_motion.cpp
   src/homography_fit.cpp
+  src/large_mover.cpp
   src/liu.cpp
   src/lowpass.cpp
   src/mot.cpp
   src/mover_looks.cpp
+  src/output_motion.cpp
   src/movers.cpp
   src/path_csv.cpp
   src/picture_mask.cpp
@@ -25,6 +27,7 @@ add_library(aerostab_eval STATIC
   src/rng.cpp
   src/shake.cpp
   src/shake_model.cpp
+  src/stab_path_csv.cpp
   src/still_registration.cpp
   src/synth.cpp
   src/view_path.cpp
@@ -47,6 +50,7 @@ if(TARGET aerostab_media)
     cli/synth_io.cpp
     cli/cmd_shake.cpp
     cli/cmd_metrics.cpp
+    cli/cmd_plot_path.cpp
     cli/cmd_compare.cpp
     cli/compare/clip_run.cpp
     cli/compare/clips.cpp

@@ -35,6 +35,13 @@ const char* const kMetricsUsage =
     "  residual shake (aeroeval shake's metric): with --image, every frame\n"
     "    registered to the still; else with --gt-path and --original, the original's\n"
     "    true camera carried over by B_t; else frame-to-frame (a jitter figure);\n"
+    "  output motion (with --gt-path, not frame-to-frame): D_k = H_k I_k^-1 (H_k the\n"
+    "    view above, I_k the intended camera); w_k(q) = D_0 D_k^-1 q - q for the centre\n"
+    "    and corners: drift = mean |w_k| (a static camera: how far the output moves\n"
+    "    from its first frame), deviation = mean |w_k - mean w| (the output path's\n"
+    "    deviation from the intended one, a constant offset allowed). With --original\n"
+    "    and no --image, H_k = B_t T_k: a large mover cannot fool it (the output warps\n"
+    "    it with the ground); zoom = mean s_t of B_t (output scale / input scale);\n"
     "  detection against MOT ground truth (--tracks and --gt): per frame one-to-one\n"
     "    Hungarian matching at IoU >= --iou, consider-0 GT boxes ignored; summed over\n"
     "    frames: DR = TP/(TP+FN), FAR = FP/(TP+FP), FP per frame; CLEAR-MOT MOTA, MOTP\n"
@@ -239,6 +246,14 @@ void addMetricsJson(JsonObject& j, const std::string& p, const VideoMetrics& m) 
         j.add(p + "shake_corner_rms_px", m.shake.corner_rms).add(p + "shake_scored", m.shake.scored);
         j.add(p + "shake_failed", m.shake.failed).add(p + "mean_scale", m.shake.mean_scale);
     }
+    if (m.have_crop) j.add(p + "zoom", m.crop.zoom);
+    if (m.have_motion) {
+        j.add(p + "motion_static_camera", m.motion.static_camera ? 1 : 0);
+        j.add(p + "drift_centre_px", m.motion.drift_centre).add(p + "drift_corners_px", m.motion.drift_corners);
+        j.add(p + "drift_max_px", m.motion.drift_max);
+        j.add(p + "deviation_centre_px", m.motion.deviation_centre);
+        j.add(p + "deviation_corners_px", m.motion.deviation_corners);
+    }
 }
 
 void addDetectionJson(JsonObject& j, const MetricsResult& res, bool structure) {
@@ -301,9 +316,9 @@ void printPicture(FILE* human, const MetricsRequest& q, const MetricsResult& res
     std::fprintf(human, "Liu et al. 2013 (SIFT %s keypoints, ratio 0.7, RANSAC 5 px, > 10 matches):\n",
                  q.opt.sift.max_features ? ("<= " + std::to_string(q.opt.sift.max_features)).c_str() : "all");
     if (m.have_crop)
-        std::fprintf(human, "  cropping ratio %s (min %s); distortion sigma2/sigma1 worst %s, mean %s; B_t failed %d\n",
+        std::fprintf(human, "  cropping ratio %s (min %s), zoom %s; distortion sigma2/sigma1 worst %s, mean %s; B_t failed %d\n",
                      fmtNum(m.crop.cropping).c_str(), fmtNum(m.crop.cropping_min).c_str(),
-                     fmtNum(m.crop.distortion, "%.4f").c_str(), fmtNum(m.crop.distortion_mean, "%.4f").c_str(),
+                     fmtNum(m.crop.zoom, "%.4f").c_str(), fmtNum(m.crop.distortion, "%.4f").c_str(), fmtNum(m.crop.distortion_mean, "%.4f").c_str(),
                      m.crop.failed);
     else
         std::fprintf(human, "  cropping ratio, distortion: need --original\n");
@@ -326,6 +341,13 @@ void printShake(FILE* human, const MetricsResult& res) {
         std::fprintf(human, "  original: %.3f px (x %.3f, y %.3f)\n", res.ref->shake.rms, res.ref->shake.rms_x,
                      res.ref->shake.rms_y);
     if (res.true_shake) std::fprintf(human, "  ground-truth path of the original: %.3f px\n", res.true_shake->rms);
+    if (m.have_motion) {
+        const OutputMotion& o = m.motion;
+        std::fprintf(human, "output motion against the intended camera (%s camera): drift from the first frame "
+                            "%.3f px centre, %.3f px corners (max %.3f); deviation %.3f px centre, %.3f px corners\n",
+                     o.static_camera ? "static" : "moving", o.drift_centre, o.drift_corners, o.drift_max,
+                     o.deviation_centre, o.deviation_corners);
+    }
 }
 
 void printDetection(FILE* human, const MetricsResult& res, bool structure) {

@@ -6,6 +6,7 @@
 
 #include "aerostab_common/atomic_file.hpp"
 
+#include "aeroeval/large_mover.hpp"
 #include "aeroeval/lowpass.hpp"
 #include "aeroeval/mot.hpp"
 #include "aeroeval/movers.hpp"
@@ -20,6 +21,7 @@
 #include <cmath>
 #include <cstdio>
 #include <fstream>
+#include <opencv2/imgcodecs.hpp>
 #include <sys/stat.h>
 
 namespace aeroeval::cli {
@@ -101,6 +103,8 @@ const char* const kSynthUsage =
     "  NOT in --gt-out, so a detector that reports them gets false positives;\n"
     "  --parked-out lists them (consider = 1) for analysis. Ids: moving vehicles\n"
     "  1..V, large vehicles next, then people, parked vehicles last.\n"
+    "  large-mover scenes: the object comes after all of those (id 1 when alone),\n"
+    "  class 3, consider 1 while >= 50% visible.\n"
     "\n"
     "scenes with depth (--scene forward|orbit|low-hover): a 2.5D town ray-cast under a\n"
     "  pinhole camera (hfov 65 deg). World units = STILL pixels; the ground z = 0 is STILL\n"
@@ -133,8 +137,18 @@ cv::Point2d parsePan(const std::string& s) {
     return {parseDouble(s.substr(0, c), "--pan"), parseDouble(s.substr(c + 1), "--pan")};
 }
 
-void applyScene(const std::string& name, SynthConfig& c, MoverConfig& m) {
-    if (name == "hover") {
+// What a scene adds beyond the options: the large textured mover.
+struct SceneExtras {
+    bool large_mover = false;
+};
+
+void applyScene(const std::string& name, SynthConfig& c, MoverConfig& m, SceneExtras& x) {
+    if (name == "large-mover" || name == "large-mover-pan") {
+        const bool pan = name == "large-mover-pan";
+        c.pan = pan ? cv::Point2d(1.5, 0) : cv::Point2d(0, 0);
+        if (!pan) c.shake_px = 0, c.rot_shake_deg = 0, c.zoom_shake = 0;
+        x.large_mover = true;
+    } else if (name == "hover") {
         c.pan = {0, 0};
         m.vehicles = 10, m.people = 8, m.parked = 6;
     } else if (name == "pan") {
@@ -150,14 +164,14 @@ void applyScene(const std::string& name, SynthConfig& c, MoverConfig& m) {
         c.shake_px = 0, c.rot_shake_deg = 0, c.zoom_shake = 0;
         m.large = 1, m.vehicles = 8, m.people = 6, m.parked = 4;
     } else {
-        throw UsageError("--scene must be hover, pan, handheld, static-movers, forward, orbit or low-hover, not '" +
-                         name + "'");
+        throw UsageError("--scene must be hover, pan, handheld, static-movers, large-mover, large-mover-pan, "
+                         "forward, orbit or low-hover, not '" + name + "'");
     }
 }
 
 // The clip's options (--scene first, the explicit options over it).
-void parseConfig(const Args& a, SynthConfig& cfg, MoverConfig& mc, int& crf) {
-    if (auto sc = a.get("--scene")) applyScene(*sc, cfg, mc);
+void parseConfig(const Args& a, SynthConfig& cfg, MoverConfig& mc, SceneExtras& x, int& crf) {
+    if (auto sc = a.get("--scene")) applyScene(*sc, cfg, mc, x);
     parseClipShape(a, cfg.size, cfg.frames, cfg.fps, cfg.seed);
     cfg.shake_px = a.num("--shake", cfg.shake_px);
     cfg.rot_shake_deg = a.num("--rot-shake", cfg.rot_shake_deg);
@@ -181,10 +195,20 @@ struct TruthCounts {
     int movers = 0, parked = 0;  // rows written
 };
 
+// The large mover's rows: id after every other object, class 3, considered while >= 50 % visible.
+void addLargeMoverRows(const LargeMoverLayer& lm, int id, const MoverConfig& mc, const std::vector<Mat3>& rendered,
+                       cv::Size size, std::vector<MotRow>& rows) {
+    for (int k = 0; k < int(rendered.size()); ++k) {
+        double vis = 0;
+        const cv::Rect2d box = largeMoverBox(lm.plan(), rendered[k], size, k, vis);
+        if (box.area() > 0) rows.push_back(motRow(k, id, box, vis >= mc.min_visibility ? 1.0 : 0.0, 3, vis));
+    }
+}
+
 // --gt-out and --parked-out: the movers' boxes in every rendered frame.
-TruthCounts writeObjectTruth(const ObjectLayer* objects, const MoverConfig& mc, const std::vector<Mat3>& rendered,
-                             const SynthConfig& cfg, const std::optional<std::string>& gt_out,
-                             const std::optional<std::string>& parked_out) {
+TruthCounts writeObjectTruth(const ObjectLayer* objects, const LargeMoverLayer* large, const MoverConfig& mc,
+                             const std::vector<Mat3>& rendered, const SynthConfig& cfg,
+                             const std::optional<std::string>& gt_out, const std::optional<std::string>& parked_out) {
     TruthCounts n;
     if (!gt_out && !parked_out) return n;
     std::vector<MotRow> movers, parked;
@@ -192,6 +216,10 @@ TruthCounts writeObjectTruth(const ObjectLayer* objects, const MoverConfig& mc, 
         for (int k = 0; k < cfg.frames; ++k)
             for (const ObjectBox& b : objectBoxes(objects->scene(), mc, rendered[k], cfg.size, k))
                 (b.parked ? parked : movers).push_back(objectRow(b, k));
+    if (large) {
+        const int id = 1 + (objects ? int(objects->scene().objects.size()) : 0);
+        addLargeMoverRows(*large, id, mc, rendered, cfg.size, movers);
+    }
     if (gt_out) writeGroundTruth(*gt_out, movers);
     if (parked_out) writeGroundTruth(*parked_out, parked);
     n.movers = int(movers.size());
@@ -199,10 +227,18 @@ TruthCounts writeObjectTruth(const ObjectLayer* objects, const MoverConfig& mc, 
     return n;
 }
 
+// --world-out: the world the frames are warps of, written atomically.
+void writeWorld(const std::string& path, const cv::Mat& world) {
+    aerostab_common::PendingFile part(path);
+    std::string why;
+    if (!cv::imwrite(part.temp(), world) || !part.commit(why))
+        throw InputError("cannot write the world image '" + path + "'");
+}
+
 void printSummary(const Args& a, const std::string& image, const std::string& out, cv::Size still,
                   const SynthConfig& cfg, const MoverConfig& mc, const SynthPath& path,
                   const std::vector<Mat3>& rendered, int crf, const TruthCounts& rows, double secs,
-                  bool intended_only) {
+                  bool intended_only, const LargeMoverLayer* large) {
     const auto gt_out = a.get("--gt-out"), parked_out = a.get("--parked-out");
     const double mb = fileMegabytes(out);
     LowPassSpec lp;
@@ -230,6 +266,10 @@ void printSummary(const Args& a, const std::string& image, const std::string& ou
     if (mc.any())
         std::printf("objects: %d moving vehicles, %d large vehicles, %d people, %d parked vehicles\n", mc.vehicles,
                     mc.large, mc.people, mc.parked);
+    if (large)
+        std::printf("large mover: %.0f x %.0f px (%.0f%% of the frame), %.2f px/frame across the intended view\n",
+                    large->plan().size.width * path.s0, large->plan().size.height * path.s0,
+                    100.0 * large->plan().size.area() * path.s0 * path.s0 / cfg.size.area(), large->plan().speed);
     if (gt_out) std::printf("ground truth (moving objects): %s, %d boxes\n", gt_out->c_str(), rows.movers);
     if (parked_out) std::printf("parked vehicles: %s, %d boxes\n", parked_out->c_str(), rows.parked);
 }
@@ -243,15 +283,17 @@ int runSynth(const std::vector<std::string>& argv) {
     const Args a(argv,
                  {"--image", "-o", "--output", "--path-out", "--size", "--frames", "--fps", "--seed", "--shake",
                   "--rot-shake", "--zoom-shake", "--pan", "--rot", "--zoom", "--noise", "--crf", "--preset",
-                  "--vehicles", "--people", "--parked", "--large", "--gt-out", "--parked-out", "--scene"},
+                  "--vehicles", "--people", "--parked", "--large", "--gt-out", "--parked-out", "--scene", "--world-out"},
                  {"--intended-only", "--quiet"});
     const SynthFiles files = parseSynthFiles(a);
     const std::optional<std::string> image = files.image, out = files.out;
 
     SynthConfig cfg;
     MoverConfig mc;
+    SceneExtras extras;
     int crf = 20;
-    parseConfig(a, cfg, mc, crf);
+    parseConfig(a, cfg, mc, extras, crf);
+    if (a.get("--world-out") && !extras.large_mover) throw UsageError("--world-out needs a large-mover scene");
     const bool intended_only = a.flag("--intended-only");
     const bool quiet = a.flag("--quiet");
 
@@ -264,14 +306,21 @@ int runSynth(const std::vector<std::string>& argv) {
         throw UsageError(e.what());
     }
     const std::vector<Mat3>& rendered = intended_only ? path.intended : path.truth;
-    Renderer renderer(still, minScale(rendered));
+    const cv::Mat world = extras.large_mover ? weakWorld(still) : still;
+    Renderer renderer(world, minScale(rendered));
+    std::shared_ptr<const LargeMoverLayer> large;
+    if (extras.large_mover) {
+        large = std::make_shared<LargeMoverLayer>(planLargeMover(still, path));
+        renderer.addLayer(large);
+    }
+    if (auto w = a.get("--world-out")) writeWorld(*w, world);
     std::shared_ptr<const ObjectLayer> objects;
     if (mc.any()) {
         objects = std::make_shared<ObjectLayer>(planObjects(mc, path, cfg.seed));
         renderer.addLayer(objects);
     }
     const auto gt_out = a.get("--gt-out"), parked_out = a.get("--parked-out");
-    const TruthCounts rows = writeObjectTruth(objects.get(), mc, rendered, cfg, gt_out, parked_out);
+    const TruthCounts rows = writeObjectTruth(objects.get(), large.get(), mc, rendered, cfg, gt_out, parked_out);
 
     if (auto p = a.get("--path-out")) writePathFile(*p, path.truth, path.intended);
 
@@ -291,7 +340,7 @@ int runSynth(const std::vector<std::string>& argv) {
     const double secs = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     if (quiet) return 0;
 
-    printSummary(a, *image, *out, still.size(), cfg, mc, path, rendered, crf, rows, secs, intended_only);
+    printSummary(a, *image, *out, still.size(), cfg, mc, path, rendered, crf, rows, secs, intended_only, large.get());
     return 0;
 }
 

@@ -15,11 +15,13 @@ int runShake(const std::vector<std::string>& args);
 int runMetrics(const std::vector<std::string>& args);
 int runCompare(const std::vector<std::string>& args);
 int runVideostab(const std::vector<std::string>& args);
+int runPlotPath(const std::vector<std::string>& args);
 
 extern const char* const kSynthUsage;
 extern const char* const kShakeUsage;
 extern const char* const kMetricsUsage;
 extern const char* const kCompareUsage;
 extern const char* const kVideostabUsage;
+extern const char* const kPlotPathUsage;
 
 }  // namespace aeroeval::cli

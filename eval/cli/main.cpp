@@ -4,6 +4,7 @@
 //   aeroeval metrics ... ITF/PSNR, Liu et al. measures, residual shake, detection scores
 //   aeroeval compare ... stabilizers x clips: the paper's tables and Fig. 12
 //   aeroeval videostab . OpenCV's TwoPassStabilizer, the library baseline
+//   aeroeval plot-path . a stabilizer's camera path log as a PNG (gnuplot)
 #include "args.hpp"
 #include "commands.hpp"
 #include "video_io.hpp"
@@ -36,6 +37,8 @@ const Command kCommands[] = {
      "run stabilizers on clips and print the paper's tables (Markdown + CSV) and Fig. 12"},
     {"videostab", aeroeval::cli::runVideostab, &aeroeval::cli::kVideostabUsage,
      "the OpenCV videostab baseline (TwoPassStabilizer) on a video"},
+    {"plot-path", aeroeval::cli::runPlotPath, &aeroeval::cli::kPlotPathUsage,
+     "draw a stabilizer's camera path log (measured, smoothed, crop limits) as a PNG"},
 };
 
 void printHelp(FILE* out) {

@@ -10,6 +10,7 @@
 
 #include <opencv2/core/utility.hpp>
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -198,6 +199,10 @@ void measureShake(const std::string& path, const MetricsInputs& in, const Metric
                          std::to_string(vm.frames));
     vm.shake = residualShake(view, vm.size, vm.lowpass);
     vm.have_shake = true;
+    if (in.truth && vm.shake_mode != "frame-to-frame" && std::any_of(view.begin(), view.end(), [](auto& v) { return bool(v); })) {
+        vm.motion = outputMotion(view, in.truth->intended, vm.size);
+        vm.have_motion = true;
+    }
 }
 
 // Tracks given in this output's frames, mapped back to the original's with B_t^-1.

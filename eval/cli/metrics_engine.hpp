@@ -16,6 +16,7 @@
 #include "aeroeval/liu.hpp"
 #include "aeroeval/lowpass.hpp"
 #include "aeroeval/mot.hpp"
+#include "aeroeval/output_motion.hpp"
 #include "aeroeval/path_csv.hpp"
 #include "aeroeval/shake.hpp"
 #include "aeroeval/still_registration.hpp"
@@ -74,6 +75,9 @@ struct VideoMetrics {
     std::string shake_mode;  // "still", "truth+B", "frame-to-frame"
     ShakeSummary shake;
     LowPassSpec lowpass;
+    // The view's motion against the intended camera (needs the truth's path).
+    bool have_motion = false;
+    OutputMotion motion;
     // Detection.
     bool have_detection = false;
     DetectionSummary detection;

@@ -10,14 +10,6 @@
 namespace aeroeval::cli {
 namespace {
 
-cv::Size parseSize(const std::string& s) {
-    const size_t x = s.find_first_of("xX");
-    if (x == std::string::npos) throw UsageError("--size: expected WxH, got '" + s + "'");
-    const long w = parseLong(s.substr(0, x), "--size"), h = parseLong(s.substr(x + 1), "--size");
-    if (w < 16 || h < 16 || w > 8192 || h > 8192) throw UsageError("--size: each side must be 16..8192");
-    return cv::Size(int(w), int(h));
-}
-
 uint64_t parseSeed(const Args& a, uint64_t def) {
     const auto s = a.get("--seed");
     if (!s) return def;
@@ -27,6 +19,14 @@ uint64_t parseSeed(const Args& a, uint64_t def) {
 }
 
 }  // namespace
+
+cv::Size parseSize(const std::string& s) {
+    const size_t x = s.find_first_of("xX");
+    if (x == std::string::npos) throw UsageError("--size: expected WxH, got '" + s + "'");
+    const long w = parseLong(s.substr(0, x), "--size"), h = parseLong(s.substr(x + 1), "--size");
+    if (w < 16 || h < 16 || w > 8192 || h > 8192) throw UsageError("--size: each side must be 16..8192");
+    return cv::Size(int(w), int(h));
+}
 
 SynthFiles parseSynthFiles(const Args& a) {
     if (!a.positional().empty()) throw UsageError("unexpected argument '" + a.positional()[0] + "'");

@@ -25,6 +25,8 @@ struct SynthFiles {
 
 // --image and -o (required, no positional arguments); throws UsageError.
 SynthFiles parseSynthFiles(const Args& a);
+// "WxH", each side 16..8192; throws UsageError naming --size.
+cv::Size parseSize(const std::string& s);
 // --size WxH (each side 16..8192), --frames, --fps and --seed S (>= 0) over the given defaults.
 void parseClipShape(const Args& a, cv::Size& size, int& frames, double& fps, uint64_t& seed);
 // --vehicles, --people, --parked, --large over the given counts (checked by the renderers).

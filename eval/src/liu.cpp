@@ -54,7 +54,7 @@ double distortionOf(const Mat3& B0) {
 LiuCropDistortion cropAndDistortion(const std::vector<std::optional<Mat3>>& B) {
     LiuCropDistortion r;
     r.frames = int(B.size());
-    double cs = 0, ds = 0;
+    double cs = 0, ds = 0, zs = 0;
     int n = 0;
     r.cropping_min = r.distortion = 1e300;
     for (const auto& b : B) {
@@ -64,16 +64,18 @@ LiuCropDistortion cropAndDistortion(const std::vector<std::optional<Mat3>>& B) {
         }
         const double c = croppingOf(*b), d = distortionOf(*b);
         cs += c;
+        zs += 1.0 / c;
         ds += d;
         r.cropping_min = std::min(r.cropping_min, c);
         r.distortion = std::min(r.distortion, d);
         ++n;
     }
     if (n == 0) {
-        r.cropping = r.cropping_min = r.distortion = r.distortion_mean = std::nan("");
+        r.cropping = r.cropping_min = r.distortion = r.distortion_mean = r.zoom = std::nan("");
         return r;
     }
     r.cropping = std::min(cs / n, 1.0);
+    r.zoom = zs / n;
     r.distortion_mean = ds / n;
     return r;
 }

@@ -14,6 +14,8 @@ add_executable(eval_tests
   test_detection.cpp
   test_metrics.cpp
   test_world3d.cpp
+  test_large_mover.cpp
+  test_output_motion.cpp
 )
 # aerostab_core: the Hungarian assignment and box IoU that the scores use.
 target_link_libraries(eval_tests PRIVATE aerostab_eval aerostab_core opencv_imgcodecs GTest::gtest_main)
@@ -28,4 +30,15 @@ if(TARGET aeroeval)
     AEROSTAB_SAMPLES_DIR="${_aeroeval_samples}")
   add_dependencies(eval_cli_tests aeroeval)
   gtest_discover_tests(eval_cli_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS eval)
+
+  # The camera-path evaluation (issue 14): large-mover scenes, output motion,
+  # plot-path, compare --variants.
+  add_executable(eval_path_cli_tests test_path_eval_cli.cpp)
+  target_link_libraries(eval_path_cli_tests PRIVATE opencv_core opencv_imgcodecs GTest::gtest_main)
+  target_include_directories(eval_path_cli_tests SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})
+  target_compile_definitions(eval_path_cli_tests PRIVATE
+    AEROEVAL_BIN="$<TARGET_FILE:aeroeval>"
+    AEROSTAB_SAMPLES_DIR="${_aeroeval_samples}")
+  add_dependencies(eval_path_cli_tests aeroeval)
+  gtest_discover_tests(eval_path_cli_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS eval)
 endif()

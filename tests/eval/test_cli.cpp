@@ -4,7 +4,6 @@
 #include <cstdio>
 #include <cmath>
 #include <cstdlib>
-#include <functional>
 #include <fstream>
 #include <sstream>
 #include <string>
@@ -13,37 +12,16 @@
 #include <unistd.h>
 #include "file_text.hpp"
 
+#include "aeroeval_cli.hpp"
+
 namespace {
 
-std::string samplePath(const std::string& name) { return std::string(AEROSTAB_SAMPLES_DIR) + "/" + name; }
+using aeroeval_cli_test::CliResult;
+using aeroeval_cli_test::jsonNumber;
+using aeroeval_cli_test::samplePath;
 
-struct CliResult {
-    int code = -1;
-    std::string out, err;
-};
-
-class Cli : public ::testing::Test {
+class Cli : public aeroeval_cli_test::AeroevalCli {
 protected:
-    static void SetUpTestSuite() {
-        char tmpl[] = "/tmp/aeroeval_cli_XXXXXX";
-        ASSERT_NE(mkdtemp(tmpl), nullptr);
-        dir_ = tmpl;
-    }
-    static void TearDownTestSuite() { std::system(("rm -rf '" + dir_ + "'").c_str()); }
-
-    static std::string tmp(const std::string& name) { return dir_ + "/" + name; }
-
-    static CliResult run(const std::string& args) {
-        const std::string o = tmp("stdout.txt"), e = tmp("stderr.txt");
-        const std::string cmd = std::string(AEROEVAL_BIN) + " " + args + " >'" + o + "' 2>'" + e + "' </dev/null";
-        const int st = std::system(cmd.c_str());
-        CliResult r;
-        r.code = WIFEXITED(st) ? WEXITSTATUS(st) : -1;
-        r.out = read_text(o);
-        r.err = read_text(e);
-        return r;
-    }
-
     // A small synthetic clip, made once: 320x240, 60 frames.
     static const std::string& clip() {
         static std::string path;
@@ -56,21 +34,11 @@ protected:
         }
         return path;
     }
-
-    static std::string dir_;
 };
-
-std::string Cli::dir_;
 
 void writeTextFile(const std::string& path) {
     std::ofstream f(path);
     f << "this is not a video, nor an image\n";
-}
-
-double jsonNumber(const std::string& json, const std::string& key) {
-    const size_t k = json.find("\"" + key + "\":");
-    if (k == std::string::npos) return -1e300;
-    return std::strtod(json.c_str() + k + key.size() + 3, nullptr);
 }
 
 }  // namespace
@@ -239,13 +207,13 @@ std::vector<double> csvColumn(const std::string& csv, int col) {
 
 // A 30-frame 320x240 clip with movers, its path and ground truth, made once
 // (sidecar names as `compare` looks for them).
-static const std::string& shortClip(const std::function<CliResult(const std::string&)>& run, const std::string& dir) {
+static const std::string& shortClip(CliResult (*run)(const std::string&, const std::string&), const std::string& dir) {
     static std::string path;
     if (path.empty()) {
         const std::string p = dir + "/short.mp4";
         const CliResult r = run("synth --image '" + samplePath("aero1.jpg") + "' -o '" + p + "' --path-out '" + dir +
                                 "/short.path.csv' --gt-out '" + dir + "/short.gt.txt' --size 320x240 --frames 30 "
-                                "--seed 8 --vehicles 4 --people 2 --preset ultrafast --quiet");
+                                "--seed 8 --vehicles 4 --people 2 --preset ultrafast --quiet", "");
         EXPECT_EQ(r.code, 0) << r.err;
         path = p;
     }

@@ -8,7 +8,7 @@
 // maps output frame t-1 -> output frame t.
 //
 //   cropping c_t   = 1 / s_t,  s_t = sqrt(B00^2 + B01^2)   (B normalised, B22 = 1)
-//   CR             = min(mean_t c_t, 1); also min_t c_t
+//   CR             = min(mean_t c_t, 1); also min_t c_t; zoom = mean_t s_t
 //   distortion d_t = sigma2 / sigma1, the singular values of B's 2x2 part
 //                    (not the eigenvalue ratio: eigenvalues go complex under
 //                    rotation); DV = min_t d_t (the worst frame), also the mean
@@ -56,6 +56,7 @@ struct LiuCropDistortion {
     int frames = 0, failed = 0;
     double cropping = 0, cropping_min = 0;
     double distortion = 0, distortion_mean = 0;
+    double zoom = 0;  // mean_t s_t (= 1 / c_t): the output's scale relative to the input, not clamped
 };
 LiuCropDistortion cropAndDistortion(const std::vector<std::optional<Mat3>>& B);
 

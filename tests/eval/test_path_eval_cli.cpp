@@ -1,0 +1,180 @@
+// The camera-path evaluation through the aeroeval CLI (issue 14): the
+// large-mover scenes, the output-motion figure, plot-path, compare --variants.
+#include "aeroeval_cli.hpp"
+
+#include <opencv2/core.hpp>
+#include <opencv2/imgcodecs.hpp>
+
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cstdio>
+#include <fstream>
+#include <sstream>
+#include <string>
+#include <sys/stat.h>
+#include <vector>
+
+namespace {
+
+using aeroeval_cli_test::CliResult;
+using aeroeval_cli_test::jsonNumber;
+using aeroeval_cli_test::samplePath;
+
+class PathEvalCli : public aeroeval_cli_test::AeroevalCli {
+protected:
+    // A large-mover clip of 320x240, 32 frames (made once per scene).
+    static std::string clip(const std::string& scene) {
+        const std::string base = tmp(scene);
+        struct stat st {};
+        if (stat((base + ".mp4").c_str(), &st) != 0) {
+            const CliResult r = run("synth --image '" + samplePath("aero1.jpg") + "' --scene " + scene + " -o '" + base +
+                                    ".mp4' --gt-out '" + base + ".gt.txt' --path-out '" + base + ".path.csv' --world-out '" +
+                                    base + ".world.png' --size 320x240 --frames 32 --preset ultrafast --quiet");
+            EXPECT_EQ(r.code, 0) << r.err;
+        }
+        return base;
+    }
+};
+
+bool exists(const std::string& p) {
+    struct stat st {};
+    return stat(p.c_str(), &st) == 0;
+}
+
+// Per frame (1-based), the box area of the GT file's rows.
+std::vector<double> boxAreas(const std::string& gt, int frames) {
+    std::vector<double> area(frames + 1, 0.0);
+    std::istringstream in(read_text(gt));
+    std::string line;
+    while (std::getline(in, line)) {
+        int f = 0, id = 0;
+        double l, t, w, h;
+        if (std::sscanf(line.c_str(), "%d,%d,%lf,%lf,%lf,%lf", &f, &id, &l, &t, &w, &h) == 6 && f <= frames)
+            area[f] += w * h;
+    }
+    return area;
+}
+
+// Per frame, {true h02, true h12, intended h02, intended h12}.
+std::vector<std::vector<double>> pathShifts(const std::string& csv) {
+    std::vector<std::vector<double>> rows;
+    std::istringstream in(read_text(csv));
+    std::string line;
+    std::getline(in, line);
+    while (std::getline(in, line)) {
+        std::vector<double> v;
+        std::stringstream ss(line);
+        std::string c;
+        while (std::getline(ss, c, ',')) v.push_back(std::stod(c));
+        rows.push_back({v[3], v[6], v[12], v[15]});
+    }
+    return rows;
+}
+
+const char* const kPathCsv =
+    "# aerostab path v1 width=640 height=480 zoom=1.0213 smoother=gaussian\n"
+    "frame,x,y,angle_deg,scale,x_smooth,y_smooth,angle_deg_smooth,scale_smooth,x_lo,x_hi,y_lo,y_hi,angle_deg_lo,"
+    "angle_deg_hi,scale_lo,scale_hi\n"
+    "0,0,0,0,1,0,0,0,1,-6,6,-5,5,-0.8,0.8,0.99,1.03\n"
+    "1,2.1,-1.0,0.05,1.002,0.4,-0.2,0.01,1.0,-5.6,6.4,-5.2,4.8,-0.79,0.81,0.99,1.03\n"
+    "2,-1.2,0.8,-0.03,0.998,0.8,-0.3,0.02,1.0,-5.2,6.8,-5.3,4.7,-0.78,0.82,0.99,1.03\n"
+    "3,3.0,-0.4,0.07,1.001,1.2,-0.4,0.03,1.0,-4.8,7.2,-5.4,4.6,-0.77,0.83,0.99,inf\n";
+
+void writeText(const std::string& path, const std::string& text) { std::ofstream(path) << text; }
+
+}  // namespace
+
+TEST_F(PathEvalCli, LargeMoverCoversFortyPercentOverAStaticCamera) {
+    const std::string b = clip("large-mover");
+    const std::vector<double> area = boxAreas(b + ".gt.txt", 32);
+    double most = 0;
+    for (double a : area) most = std::max(most, a);
+    EXPECT_NEAR(most / (320 * 240), 0.40, 0.01);
+    EXPECT_EQ(area[1], 0.0);  // enters after 10 % of the clip
+    EXPECT_EQ(area[32], 0.0);  // gone by 90 %
+    const auto p = pathShifts(b + ".path.csv");
+    ASSERT_EQ(p.size(), 32u);
+    for (const auto& r : p) {
+        EXPECT_DOUBLE_EQ(r[0], p[0][0]);  // no shake, no pan
+        EXPECT_DOUBLE_EQ(r[1], p[0][1]);
+        EXPECT_DOUBLE_EQ(r[2], r[0]);
+    }
+    const cv::Mat world = cv::imread(b + ".world.png");
+    EXPECT_EQ(world.size(), cv::Size(640, 480));
+}
+
+TEST_F(PathEvalCli, LargeMoverPanFollowsASteadyPanWithShake) {
+    const std::string b = clip("large-mover-pan");
+    const auto p = pathShifts(b + ".path.csv");
+    ASSERT_EQ(p.size(), 32u);
+    double shake = 0;
+    for (size_t k = 1; k < p.size(); ++k) {
+        EXPECT_NEAR(p[k][2] - p[k - 1][2], -1.5, 1e-9);  // intended: 1.5 px/frame to the right
+        EXPECT_NEAR(p[k][3], p[0][3], 1e-9);
+        shake = std::max(shake, std::abs(p[k][0] - p[k][2]));
+    }
+    EXPECT_GT(shake, 1.0);  // the true camera shakes about it
+    double most = 0;
+    for (double a : boxAreas(b + ".gt.txt", 32)) most = std::max(most, a);
+    EXPECT_NEAR(most / (320 * 240), 0.40, 0.02);
+}
+
+TEST_F(PathEvalCli, OutputMotionIsZeroForTheInputAndMeasuresAKnownDrift) {
+    const std::string b = clip("large-mover");
+    const std::string common = " --original '" + b + ".mp4' --gt-path '" + b + ".path.csv' --json - "
+                               "--threads 2 --sift-features 400";
+    CliResult r = run("metrics '" + b + ".mp4'" + common);
+    ASSERT_EQ(r.code, 0) << r.err;
+    EXPECT_EQ(jsonNumber(r.out, "motion_static_camera"), 1);
+    EXPECT_NEAR(jsonNumber(r.out, "drift_centre_px"), 0.0, 0.05);
+    EXPECT_NEAR(jsonNumber(r.out, "drift_corners_px"), 0.0, 0.05);
+    // An output drifting 0.5 px/frame to the left (whole-pixel crop steps, at
+    // most 20 px) and scaled by 320/300: |w_k| = min(floor(0.5 k), 20) * 320/300.
+    const std::string drift = tmp("drift.mp4");
+    ASSERT_EQ(std::system(("ffmpeg -nostdin -v error -y -i '" + b + ".mp4' -vf \"crop=300:225:'floor(n*0.5)':8:exact=1,"
+                           "scale=320:240:flags=bicubic\" -c:v libx264 -preset ultrafast -crf 12 '" + drift + "'")
+                              .c_str()),
+              0);
+    r = run("metrics '" + drift + "'" + common);
+    ASSERT_EQ(r.code, 0) << r.err;
+    double expect = 0;
+    for (int k = 0; k < 32; ++k) expect += std::min(k / 2, 20) * (320.0 / 300.0) / 32;
+    EXPECT_NEAR(jsonNumber(r.out, "drift_centre_px"), expect, 0.1 * expect);
+    EXPECT_NEAR(jsonNumber(r.out, "zoom"), 320.0 / 300.0, 0.005);
+}
+
+TEST_F(PathEvalCli, PlotPathWritesAPictureThatDecodes) {
+    const std::string csv = tmp("path.csv"), png = tmp("path.png");
+    writeText(csv, kPathCsv);
+    const CliResult r = run("plot-path '" + csv + "' -o '" + png + "' --title 'gaussian, smoothing 15' --size 800x900");
+    ASSERT_EQ(r.code, 0) << r.err;
+    const cv::Mat img = cv::imread(png);
+    ASSERT_FALSE(img.empty());
+    EXPECT_EQ(img.size(), cv::Size(800, 900));
+    cv::Scalar mean, sd;
+    cv::meanStdDev(img, mean, sd);
+    EXPECT_GT(sd[0], 10.0);  // not blank
+}
+
+TEST_F(PathEvalCli, PlotPathRejectsABadCsvAndSaysWhenGnuplotIsMissing) {
+    const std::string bad = tmp("bad.csv"), png = tmp("bad.png");
+    writeText(bad, std::string(kPathCsv) + "4,1,2,oops,1,1,1,1,1,0,0,0,0,0,0,0,0\n");
+    CliResult r = run("plot-path '" + bad + "' -o '" + png + "'");
+    EXPECT_EQ(r.code, 1);
+    EXPECT_NE(r.err.find("line 7: 'oops' is not a number"), std::string::npos) << r.err;
+    EXPECT_FALSE(exists(png));
+    writeText(bad, "frame,x,y\n0,1,2\n");
+    r = run("plot-path '" + bad + "' -o '" + png + "'");
+    EXPECT_EQ(r.code, 1);
+    EXPECT_NE(r.err.find("no column 'x_smooth'"), std::string::npos) << r.err;
+    EXPECT_FALSE(exists(png));
+    const std::string good = tmp("good.csv"), empty_dir = tmp("no_tools");
+    writeText(good, kPathCsv);
+    ASSERT_EQ(std::system(("mkdir -p '" + empty_dir + "'").c_str()), 0);
+    r = run("plot-path '" + good + "' -o '" + png + "'", "PATH='" + empty_dir + "'");
+    EXPECT_EQ(r.code, 1);
+    EXPECT_NE(r.err.find("gnuplot not found"), std::string::npos) << r.err;
+    EXPECT_FALSE(exists(png));
+    EXPECT_EQ(run("plot-path '" + good + "'").code, 2);  // no -o
+}
