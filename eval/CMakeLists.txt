@@ -54,6 +54,7 @@ if(TARGET aerostab_media)
     cli/cmd_compare.cpp
     cli/compare/clip_run.cpp
     cli/compare/clips.cpp
+    cli/compare/path_report.cpp
     cli/compare/psnr_plot.cpp
     cli/compare/report.cpp
     cli/compare/shell.cpp
@@ -63,6 +64,7 @@ if(TARGET aerostab_media)
     cli/compare/system_opencv.cpp
     cli/compare/system_original.cpp
     cli/compare/system_runner.cpp
+    cli/compare/system_variant.cpp
     cli/compare/system_vidstab.cpp
     cli/cmd_videostab.cpp
     cli/json.cpp

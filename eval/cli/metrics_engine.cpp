@@ -103,7 +103,7 @@ BatchFigures frameFigures(const std::vector<cv::Mat>& ys, VideoRole role, const 
     });
     parallelFor(n, opt.threads, [&](int i) {
         const SiftFeatures& p = i == 0 ? st.prev_feat : b.feat[i - 1];
-        if (st.k0 + i > 0) b.M[i] = siftHomography(p, b.feat[i], opt.sift);
+        if (st.k0 + i > 0 && opt.stability) b.M[i] = siftHomography(p, b.feat[i], opt.sift);
     });
     return b;
 }
@@ -139,7 +139,8 @@ void analyseBatch(const std::vector<cv::Mat>& ys, VideoRole role, const VideoMet
 }
 
 // After the last frame: the frame count checks and the whole-clip figures of the streaming pass.
-void finishStream(const std::string& path, const VideoMetrics* ref, const StreamState& st, VideoMetrics& vm) {
+void finishStream(const std::string& path, const VideoMetrics* ref, const StreamState& st, bool stability,
+                  VideoMetrics& vm) {
     vm.frames = st.k0;
     if (vm.frames == 0) throw InputError("no frame could be decoded from '" + path + "'");
     if (ref && vm.frames != ref->frames)
@@ -152,7 +153,8 @@ void finishStream(const std::string& path, const VideoMetrics* ref, const Stream
         vm.have_crop = true;
         vm.crop = cropAndDistortion(vm.B);
     }
-    vm.stability = stabilityScore(vm.M);
+    vm.have_stability = stability;
+    if (stability) vm.stability = stabilityScore(vm.M);
 }
 
 // The view path: registered to the still, or the original's true camera
@@ -304,7 +306,7 @@ VideoMetrics analyseVideo(const std::string& path, VideoRole role, const Metrics
                            (ref ? " of " + std::to_string(ref->frames) : std::string()));
     }
     vm.luma_native = luma.asStored();
-    finishStream(path, ref, st, vm);
+    finishStream(path, ref, st, opt.stability, vm);
     measureShake(path, in, opt, vm);
     scoreDetection(path, in, opt, vm);
     if (opt.progress) progressDone();

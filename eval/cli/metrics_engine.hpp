@@ -37,6 +37,7 @@ struct MetricsOptions {
     // Tracks given in the coordinates of this (output) video's frames: map them
     // back to the original's frames (where the ground truth lives) with B_t^-1.
     bool tracks_in_output = false;
+    bool stability = true;          // M_t (frame t-1 -> t) and the stability score; off: compare --measures shake
     bool progress = false;          // a progress line on stderr
     std::string label;              // for the progress line
 };
@@ -69,6 +70,7 @@ struct VideoMetrics {
     int geometric_frames = 0;
     bool have_crop = false;
     LiuCropDistortion crop;
+    bool have_stability = false;
     StabilityScore stability;
     // Residual shake.
     bool have_shake = false;

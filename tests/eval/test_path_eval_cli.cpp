@@ -178,3 +178,50 @@ TEST_F(PathEvalCli, PlotPathRejectsABadCsvAndSaysWhenGnuplotIsMissing) {
     EXPECT_FALSE(exists(png));
     EXPECT_EQ(run("plot-path '" + good + "'").code, 2);  // no -o
 }
+
+// compare --variants with a stand-in aerohost that copies IN to OUT and
+// fails, as aerohost does on an unknown value, for smoother=l1.
+TEST_F(PathEvalCli, CompareRunsVariantsWithVidstabsZoomAndReportsFailedOnes) {
+    const std::string b = clip("large-mover");
+    const std::string host = tmp("fake_aerohost.sh"), plugin = tmp("fake.so"), args = tmp("fake_args.txt");
+    writeText(plugin, "");
+    writeText(host, "#!/bin/sh\n"
+                    "for a; do [ \"$a\" = smoother=l1 ] && { echo \"unknown value 'l1' for smoother\" >&2; exit 2; }; done\n"
+                    "echo \"$@\" >> '" + args + "'\n"
+                    "in=$3; out=; prev=; for a; do [ \"$prev\" = -o ] && out=$a; prev=$a; done\n"
+                    "cp \"$in\" \"$out\"\n");
+    ASSERT_EQ(std::system(("chmod +x '" + host + "'").c_str()), 0);
+    const std::string out = tmp("cmp_variants");
+    const CliResult r = run("compare --out '" + out + "' --clips '" + b + ".mp4' --systems original,vidstab "
+                            "--variants 'vz=-p zoom={vidstab_zoom} -p smoothing=20;l1=-p smoother=l1' --aerohost '" +
+                            host + "' --plugin '" + plugin + "' --measures shake --threads 2 --sift-features 300 --quiet");
+    ASSERT_EQ(r.code, 0) << r.err;
+    const std::string md = read_text(out + "/path_tables.md");
+    EXPECT_NE(md.find("#### large-mover (static camera"), std::string::npos) << md;
+    EXPECT_NE(md.find("| aerostab:vz | "), std::string::npos) << md;
+    EXPECT_NE(md.find("| aerostab:l1 | missing |"), std::string::npos) << md;
+    EXPECT_NE(read_text(out + "/tables.md").find("unknown value 'l1' for smoother"), std::string::npos);
+    EXPECT_EQ(read_text(out + "/tables.md").find("Table 1"), std::string::npos);  // --measures shake
+    // The variant ran with vid.stab's zoom on this clip, as a number.
+    const std::string a = read_text(args);
+    const size_t z = a.find("zoom=");
+    ASSERT_NE(z, std::string::npos) << a;
+    const double zoom = std::strtod(a.c_str() + z + 5, nullptr);
+    EXPECT_GE(zoom, 1.0);
+    EXPECT_LT(zoom, 1.5);
+    EXPECT_NE(a.find("smoothing=20"), std::string::npos);
+    // The copy is the input: zoom 1, no output motion.
+    const std::string csv = read_text(out + "/path_tables.csv");
+    const size_t row = csv.find("large-mover,aerostab:vz,");
+    ASSERT_NE(row, std::string::npos) << csv;
+    EXPECT_NE(csv.find(",1.0000,", row), std::string::npos) << csv.substr(row, 120);
+    EXPECT_TRUE(exists(out + "/large-mover/aerostab_vz.mp4"));
+}
+
+TEST_F(PathEvalCli, CompareVariantsUsageErrors) {
+    const std::string b = clip("large-mover");
+    EXPECT_EQ(run("compare --out '" + tmp("cv") + "' --clips '" + b + ".mp4' --variants 'novalue'").code, 2);
+    EXPECT_EQ(run("compare --out '" + tmp("cv") + "' --clips '" + b + ".mp4' --systems original "
+                  "--variants 'z=-p zoom={vidstab_zoom}'").code, 2);
+    EXPECT_EQ(run("compare --out '" + tmp("cv") + "' --clips '" + b + ".mp4' --measures fast").code, 2);
+}

@@ -54,8 +54,8 @@ void measureOutput(SystemResult& r, const SystemRunner& runner, const ClipInputs
     const std::optional<std::vector<MotRow>> tracks = readTracks(r, clip, bool(ci.gt), run.tracks_zero_based);
     MetricsInputs vin = ci.in;
     vin.reference = &original;
-    vin.gt = tracks && ci.gt ? &*ci.gt : nullptr;
-    vin.tracks = tracks ? &*tracks : nullptr;
+    vin.gt = tracks && ci.gt && run.detection ? &*ci.gt : nullptr;
+    vin.tracks = tracks && run.detection ? &*tracks : nullptr;
     if (!run.quiet) progressStep(tag + ": measuring");
     MetricsOptions mo = run.metrics;
     mo.label = tag;
@@ -96,7 +96,7 @@ ClipOutcome runClip(const Clip& clip, size_t index, size_t count, CompareRun& ru
             r.system = sys.runner->name();
             r.missing = sys.unavailable;
         } else {
-            r = sys.runner->run(ClipJob{clip, cdir, stag, original, run.quiet});
+            r = sys.runner->run(ClipJob{clip, cdir, stag, original, run.quiet, &out.results});
             if (r.ran && !r.metrics) measureOutput(r, *sys.runner, ci, clip, original, stag, run);
         }
         out.results.push_back(std::move(r));

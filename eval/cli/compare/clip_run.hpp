@@ -26,6 +26,7 @@ struct CompareRun {
     MetricsOptions metrics;
     bool quiet = false;
     bool tracks_zero_based = false;  // --tracks-origin 0: the systems' boxes start at 0
+    bool detection = true;           // score the systems' tracks (off: --measures shake)
     std::vector<System> systems;
     // World stills by path, registered once for all clips that use them.
     std::map<std::string, std::optional<StillRegistrar>> stills;

@@ -15,6 +15,8 @@
 namespace aeroeval::cli {
 namespace {
 
+bool isLargeMoverScene(const std::string& s) { return s == "large-mover" || s == "large-mover-pan"; }
+
 using aerostab_common::base_name;
 using aerostab_common::strip_extension;
 
@@ -29,8 +31,10 @@ Clip clipOf(const std::string& v, const std::string& default_still) {
         if (c.still.empty() && isFile(b + ext)) c.still = b + ext;
     // A clip with depth (a .structure.txt sidecar: synth's forward, orbit,
     // low-hover) does not register to the still: its residual shake comes
-    // from the ground-plane path instead.
-    if (c.still.empty() && !isFile(b + ".structure.txt")) c.still = default_still;
+    // from the ground-plane path (carried over by B_t) instead.
+    // Nor does a large-mover clip (a .world.png sidecar): its world is not
+    // the still, and the mover would fool a registration to it.
+    if (c.still.empty() && !isFile(b + ".structure.txt") && !isFile(b + ".world.png")) c.still = default_still;
     return c;
 }
 
@@ -75,6 +79,7 @@ std::vector<std::string> makeClips(const Args& a, const std::string& out_dir, bo
                                        "--scene", sc, "--frames", a.str("--frames", "240"), "--size",
                                        a.str("--size", "640x480"), "--seed", seed, "--quiet"};
         if (isScene3DName(sc)) sa.insert(sa.end(), {"--structure-out", base + ".structure.txt"});
+        if (isLargeMoverScene(sc)) sa.insert(sa.end(), {"--world-out", base + ".world.png"});
         const int rc = runSynth(sa);
         if (rc != 0) throw InputError("synth of scene '" + sc + "' failed");
         videos.push_back(base + ".mp4");

@@ -1,5 +1,6 @@
 #include "compare/report.hpp"
 
+#include "compare/path_report.hpp"
 #include "compare/psnr_plot.hpp"
 #include "video_io.hpp"
 
@@ -113,8 +114,11 @@ void modernRow(std::ostream& md, std::ostream& mc, const SystemResult& r) {
     const bool orig = r.system == "original";
     md << " " << f2(m.itf_picture) << " | " << f2(100 * m.share_mean, 1) << "% / " << f2(100 * m.share_min, 1)
        << "% | " << (m.have_crop ? f2(m.crop.cropping, 3) + " (" + f2(m.crop.cropping_min, 3) + ")" : "-")
-       << " | " << (m.have_crop ? f2(m.crop.distortion, 4) : "-") << " | " << f2(m.stability.score, 3) << " ["
-       << f2(m.stability.x, 2) << " / " << f2(m.stability.y, 2) << "] | "
+       << " | " << (m.have_crop ? f2(m.crop.zoom, 4) : "-") << " | " << (m.have_crop ? f2(m.crop.distortion, 4) : "-")
+       << " | "
+       << (m.have_stability ? f2(m.stability.score, 3) + " [" + f2(m.stability.x, 2) + " / " + f2(m.stability.y, 2) + "]"
+                            : "-")
+       << " | "
        << (m.have_shake ? f2(m.shake.rms, 3) + " [" + f2(m.shake.rms_x, 2) + " / " + f2(m.shake.rms_y, 2) + "]" +
                               (m.shake_mode == "still" ? "" : " (" + m.shake_mode + ")")
                         : "-")
@@ -133,29 +137,30 @@ void modernRow(std::ostream& md, std::ostream& mc, const SystemResult& r) {
            << "," << f2(m.shake.corner_rms, 4) << ",";
     else
         mc << ",,,,,";
-    mc << (orig ? "" : f2(r.seconds, 3)) << "," << (orig ? "" : f2(r.fps, 2)) << ",ok\n";
+    mc << (orig ? "" : f2(r.seconds, 3)) << "," << (orig ? "" : f2(r.fps, 2)) << ","
+       << (m.have_crop ? f2(m.crop.zoom, 5) : "") << ",ok\n";
 }
 
 void modernTable(std::ostream& md, const ReportInput& in, Notes& notes) {
     md << "\n### Modern measures and speed\n\nreal picture = share of each frame that shows its own input frame "
           "(mean / min); CR = cropping ratio (mean, min), DV = distortion sigma2/sigma1 (worst frame); stability = "
-          "(translation + rotation)/2 [x / y]; residual shake = RMS px of the view about its own 1 s low-pass "
+          "(translation + rotation)/2 [x / y]; zoom = output scale / input scale (mean s_t of B_t); residual shake = RMS px of the view about its own 1 s low-pass "
           "(registered to the still; [x / y]); fps = frames / wall time of the run (decode + stabilize + x264 "
           "encode, 2 cores shared).\n\n"
-          "| clip | system | ITF real-pic. | real picture | CR | DV | stability [x / y] | residual shake px [x / y] | fps |\n"
-          "|---|---|---|---|---|---|---|---|---|\n";
+          "| clip | system | ITF real-pic. | real picture | CR | zoom | DV | stability [x / y] | residual shake px [x / y] | fps |\n"
+          "|---|---|---|---|---|---|---|---|---|---|\n";
     std::ofstream mc(in.out_dir + "/modern.csv");
     mc << "clip,system,frames,itf_db,itf_picture_db,picture_share_mean,picture_share_min,cropping_ratio,cropping_min,"
           "distortion_worst,distortion_mean,stability,stability_translation,stability_rotation,stability_x,stability_y,"
-          "shake_mode,shake_px,shake_x_px,shake_y_px,shake_corner_rms_px,seconds,fps,status\n";
+          "shake_mode,shake_px,shake_x_px,shake_y_px,shake_corner_rms_px,seconds,fps,zoom,status\n";
     for (size_t ci = 0; ci < in.clips.size(); ++ci)
         for (const SystemResult& r : in.outcomes[ci].results) {
             const std::string& clip = in.clips[ci].name;
             md << "| " << clip << " | " << r.system << " |";
             mc << clip << "," << r.system << ",";
             if (!measured(r)) {
-                md << " missing |" << emptyCells(6) << "\n";
-                mc << ",,,,,,,,,,,,,,,,,,,,,\"missing: " << r.missing << "\"\n";
+                md << " missing |" << emptyCells(7) << "\n";
+                mc << ",,,,,,,,,,,,,,,,,,,,,,\"missing: " << r.missing << "\"\n";
                 notes.add(clip + " / " + r.system, r.missing);
                 continue;
             }
@@ -181,13 +186,18 @@ void Notes::add(const std::string& who, const std::string& why) {
 std::string writeReport(const ReportInput& in) {
     std::ostringstream md;
     Notes notes;
-    table1(md, in, notes);
-    detectionTable(md, in, "Table 2 - detection, integrated with stabilization (aerostab), IoU >= " + f2(in.iou, 2),
-                   "aerostab", notes);
-    detectionTable(md, in, "Table 3 - detection after stabilization (after), IoU >= " + f2(in.iou, 2), "after", notes);
-    detectionCsv(in);
+    std::vector<std::string> plots;
+    if (!in.path_only) {
+        table1(md, in, notes);
+        detectionTable(md, in, "Table 2 - detection, integrated with stabilization (aerostab), IoU >= " + f2(in.iou, 2),
+                       "aerostab", notes);
+        detectionTable(md, in, "Table 3 - detection after stabilization (after), IoU >= " + f2(in.iou, 2), "after",
+                       notes);
+        detectionCsv(in);
+    }
     modernTable(md, in, notes);
-    const std::vector<std::string> plots = writePsnrPlots(in, notes);
+    md << writePathTables(in, notes);
+    if (!in.path_only) plots = writePsnrPlots(in, notes);
     if (!notes.list().empty()) {
         md << "\nmissing:\n\n";
         for (const auto& n : notes.list()) md << "- " << n.first << ": " << n.second << "\n";

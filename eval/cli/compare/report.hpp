@@ -33,6 +33,7 @@ struct ReportInput {
     std::vector<std::string> systems;          // --systems, in order
     double iou = 0.2;
     bool have_gnuplot = false;
+    bool path_only = false;  // --measures shake: only the camera-path tables
 };
 
 // Writes the tables and plots; returns the Markdown (also DIR/tables.md).

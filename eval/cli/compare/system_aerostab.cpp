@@ -14,15 +14,7 @@ public:
 
 protected:
     Command command(const std::string& in, const std::string& out, const std::string& dir) const override {
-        Command c;
-        c.shell = quote(probe_->aerohost) + " -f " + quote(probe_->plugin) + " " + in + " -o " + out + " -q --crf 18";
-        if (probe_->tracks) {
-            c.tracks = dir + "/" + name() + ".tracks.txt";
-            c.shell += " --tracks " + quote(c.tracks) + " -p detect=integrated";
-        } else {
-            c.detection_missing = "aerohost has no --tracks option yet (integrated detection not built)";
-        }
-        return c;
+        return aerohostCommand(*probe_, in, out, dir, stem());
     }
 
 private:
@@ -30,6 +22,19 @@ private:
 };
 
 }  // namespace
+
+CommandRunner::Command aerohostCommand(const AerohostProbe& probe, const std::string& in, const std::string& out,
+                                       const std::string& dir, const std::string& stem) {
+    CommandRunner::Command c;
+    c.shell = quote(probe.aerohost) + " -f " + quote(probe.plugin) + " " + in + " -o " + out + " -q --crf 18";
+    if (probe.tracks) {
+        c.tracks = dir + "/" + stem + ".tracks.txt";
+        c.shell += " --tracks " + quote(c.tracks) + " -p detect=integrated";
+    } else {
+        c.detection_missing = "aerohost has no --tracks option yet (integrated detection not built)";
+    }
+    return c;
+}
 
 std::unique_ptr<SystemRunner> makeAerostabRunner(std::shared_ptr<const AerohostProbe> aerohost) {
     return std::make_unique<AerostabRunner>(std::move(aerohost));

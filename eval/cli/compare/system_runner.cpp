@@ -17,10 +17,14 @@ const char* const FfmpegFilterRunner::kX264 = " -c:v libx264 -crf 18 -preset med
 SystemResult CommandRunner::run(const ClipJob& job) const {
     SystemResult r;
     r.system = name();
-    r.output = job.dir + "/" + name() + ".mp4";
-    const std::string log = job.dir + "/" + name() + ".log";
+    r.output = job.dir + "/" + stem() + ".mp4";
+    const std::string log = job.dir + "/" + stem() + ".log";
     std::remove(r.output.c_str());
-    const Command c = command(quote(job.clip.video), quote(r.output), job.dir);
+    const Command c = commandFor(job, quote(job.clip.video), quote(r.output));
+    if (!c.cannot.empty()) {
+        r.missing = c.cannot;
+        return r;
+    }
     r.tracks = c.tracks;
     r.detection_missing = c.detection_missing;
     if (!job.quiet) progressStep(job.tag + ": running");
