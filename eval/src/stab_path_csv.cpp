@@ -30,12 +30,12 @@ std::string trimmed(std::string s) {
     return s.substr(a);
 }
 
-std::map<std::string, std::string> metaOf(const std::string& comment) {
-    std::map<std::string, std::string> m;
+std::vector<std::pair<std::string, std::string>> metaOf(const std::string& comment) {
+    std::vector<std::pair<std::string, std::string>> m;
     std::stringstream ss(comment.substr(1));
     std::string w;
     while (ss >> w)
-        if (const size_t eq = w.find('='); eq != std::string::npos && eq > 0) m[w.substr(0, eq)] = w.substr(eq + 1);
+        if (const size_t eq = w.find('='); eq != std::string::npos && eq > 0) m.emplace_back(w.substr(0, eq), w.substr(eq + 1));
     return m;
 }
 

@@ -219,9 +219,10 @@ TEST_F(PathEvalCli, CompareRunsVariantsWithVidstabsZoomAndReportsFailedOnes) {
 }
 
 TEST_F(PathEvalCli, CompareVariantsUsageErrors) {
-    const std::string b = clip("large-mover");
-    EXPECT_EQ(run("compare --out '" + tmp("cv") + "' --clips '" + b + ".mp4' --variants 'novalue'").code, 2);
-    EXPECT_EQ(run("compare --out '" + tmp("cv") + "' --clips '" + b + ".mp4' --systems original "
-                  "--variants 'z=-p zoom={vidstab_zoom}'").code, 2);
-    EXPECT_EQ(run("compare --out '" + tmp("cv") + "' --clips '" + b + ".mp4' --measures fast").code, 2);
+    // Checked before any clip is looked at.
+    const std::string c = " --out '" + tmp("cv") + "' --clips '" + tmp("none.mp4") + "'";
+    EXPECT_EQ(run("compare" + c + " --variants 'novalue'").code, 2);
+    EXPECT_EQ(run("compare" + c + " --variants 'a=-p x=1;a=-p x=2'").code, 2);
+    EXPECT_EQ(run("compare" + c + " --systems original --variants 'z=-p zoom={vidstab_zoom}'").code, 2);
+    EXPECT_EQ(run("compare" + c + " --measures fast").code, 2);
 }

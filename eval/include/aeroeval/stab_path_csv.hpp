@@ -16,7 +16,7 @@
 
 #include <array>
 #include <iosfwd>
-#include <map>
+#include <utility>
 #include <string>
 #include <vector>
 
@@ -29,7 +29,7 @@ struct StabPathRow {
 };
 
 struct StabPathLog {
-    std::map<std::string, std::string> meta;  // from the first comment line
+    std::vector<std::pair<std::string, std::string>> meta;  // key=value words of the first comment line, in order
     std::vector<StabPathRow> rows;
 };
 
