@@ -3,8 +3,10 @@
 // follows the object instead of the ground (synth --scene large-mover,
 // large-mover-pan).
 //
-// World: the still blurred (Gaussian, sigma 2 world px) and its contrast cut
-// to 20 % about its mean, so the ground keeps only a few weak corners.
+// World: the still blurred (Gaussian, sigma 1 world px) and its contrast cut
+// to 50 % about its mean: the mover carries most corners (> 70 % of GFTT's),
+// yet SIFT still registers frames without it (at 20 % it did not, and the
+// measurement through B_t lost those frames).
 // Object: a rectangle of `width_share` x `height_share` of the frame (at the
 // nominal view scale; 0.5 x 0.8 = 40 % of the frame), textured with a patch of
 // the ORIGINAL still (turned 180 degrees, contrast stretched to the full
