@@ -16,6 +16,7 @@
 #include "aeroeval/liu.hpp"
 #include "aeroeval/lowpass.hpp"
 #include "aeroeval/mot.hpp"
+#include "aeroeval/output_motion.hpp"
 #include "aeroeval/path_csv.hpp"
 #include "aeroeval/shake.hpp"
 #include "aeroeval/still_registration.hpp"
@@ -36,6 +37,7 @@ struct MetricsOptions {
     // Tracks given in the coordinates of this (output) video's frames: map them
     // back to the original's frames (where the ground truth lives) with B_t^-1.
     bool tracks_in_output = false;
+    bool stability = true;          // M_t (frame t-1 -> t) and the stability score; off: compare --measures shake
     bool progress = false;          // a progress line on stderr
     std::string label;              // for the progress line
 };
@@ -68,12 +70,16 @@ struct VideoMetrics {
     int geometric_frames = 0;
     bool have_crop = false;
     LiuCropDistortion crop;
+    bool have_stability = false;
     StabilityScore stability;
     // Residual shake.
     bool have_shake = false;
     std::string shake_mode;  // "still", "truth+B", "frame-to-frame"
     ShakeSummary shake;
     LowPassSpec lowpass;
+    // The view's motion against the intended camera (needs the truth's path).
+    bool have_motion = false;
+    OutputMotion motion;
     // Detection.
     bool have_detection = false;
     DetectionSummary detection;
