@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
-# The camera-path evaluation of issue 14: aerostab (today's Gaussian smoother,
-# and variants: at vid.stab's zoom, l1, l1 at vid.stab's zoom, l1 with lock)
+# The camera-path evaluation of issue 14: aerostab (its defaults: the l1 path
+# with lock=auto; and variants: at vid.stab's zoom, without the lock, the
+# Gaussian smoother, the Gaussian at vid.stab's zoom)
 # against vid.stab on the synth scenes hover, pan, handheld, static-movers,
 # large-mover, large-mover-pan, forward, orbit, low-hover and the sample
 # (samples/aero_shaky.mp4 with its still and true path). Prints one Markdown
@@ -48,8 +49,9 @@ cp samples/aero_shaky.mp4 "$OUT/sample/aero_shaky.mp4"
 cp samples/aero1.jpg "$OUT/sample/aero_shaky.still.jpg"
 cp samples/aero_shaky_path.csv "$OUT/sample/aero_shaky.path.csv"
 
-variants='gauss_vz=-p zoom={vidstab_zoom};l1=-p smoother=l1;l1_vz=-p smoother=l1 -p zoom={vidstab_zoom}'
-variants+=';l1_lock=-p smoother=l1 -p lock=auto'
+# aerostab itself runs with its defaults (smoother=l1, lock=auto).
+variants='vz=-p zoom={vidstab_zoom};nolock=-p lock=off;gauss=-p smoother=gaussian'
+variants+=';gauss_vz=-p smoother=gaussian -p zoom={vidstab_zoom}'
 [ -z "$EXTRA" ] || variants+=";$EXTRA"
 clips="$OUT/clips"
 [ "$SCENES" = "" ] && clips=

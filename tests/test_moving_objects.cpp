@@ -561,6 +561,38 @@ TEST(CameraMotion, LargeMoverDoesNotDragTheEstimate) {
     EXPECT_LE(with.camera_worst, 2.0 * base.camera_worst + 0.05);
 }
 
+// Issue 14's large mover: a textured box 60% x 67% of the frame (40% of
+// it, carrying most of the corners) driving into a weakly textured scene
+// under a panning camera. The estimate must follow the pan, not the box: the
+// box is tracked while it enters, and its remembered region stays out of the
+// fit even when it holds most of the matches, as long as what remains is
+// spread over the frame (motion_exclusion.hpp). Without detection the box
+// wins. (The same box under a fixed camera is still captured here: see
+// docs/camera_path.md, "Large movers".)
+TEST(CameraMotion, LargeTexturedMoverDoesNotCaptureAPan) {
+    SceneSpec s;
+    s.seed = 21;
+    s.size = {320, 240};
+    s.frames = 90;
+    s.objects = false;
+    s.camera.shake_px = 1.0;
+    s.camera.rot_deg = s.camera.zoom = 0;
+    s.camera.pan = {1.5, 0};
+    s.large_mover = true;
+    s.large_speed = 4.0;
+    s.large_enters = true;
+    s.large_size = {0.6, 0.67};
+    s.world_contrast = 0.5;
+    const Clip c = fixture::make_clip(fixture::world_image(kSamples, 0), s);
+    const ClipRun with = analyse(c, true), without = analyse(c, false);
+    std::printf("[ figures  ] large textured mover, pan 1.5 px/frame: camera error mean %.4f, worst %.4f px/frame "
+                "(without detection %.4f, %.4f)\n",
+                with.camera_error, with.camera_worst, without.camera_error, without.camera_worst);
+    EXPECT_LT(with.camera_error, 0.05);
+    EXPECT_LT(with.camera_worst, 0.5);
+    EXPECT_GT(without.camera_worst, 1.0) << "the clip should capture a plain estimate";
+}
+
 // No camera motion at all, movers everywhere (a large one too): the estimate
 // stays at identity, and threads do not change a thing.
 TEST(CameraMotion, StaticCameraStaysStill) {

@@ -166,6 +166,9 @@ struct SceneSpec {
     int stopping = 0;  // of the vehicles, this many stop at mid-clip (stop_at = frames / 2) and stay
     bool large_mover = false;
     double large_speed = 1.2;
+    cv::Size2d large_size{0.4, 0.3};  // the large mover's size, as fractions of the frame
+    double world_contrast = 1.0;      // < 1: a weakly textured world (the large mover keeps its full texture)
+    bool large_enters = false;        // the large mover starts outside the view and drives in (along x)
     bool objects = true;  // false: the same clip without any object
 };
 
@@ -236,16 +239,28 @@ inline Clip make_clip(const cv::Mat& world, const SceneSpec& s) {
         Object o;
         o.kind = Kind::Large;
         // A textured patch (the world itself, flipped) 40 % of the frame wide.
-        cv::Mat patch = world(cv::Rect(40, 40, static_cast<int>(0.4 * s.size.width), static_cast<int>(0.3 * s.size.height))).clone();
+        cv::Mat patch = world(cv::Rect(40, 40, static_cast<int>(s.large_size.width * s.size.width),
+                                       static_cast<int>(s.large_size.height * s.size.height))).clone();
         cv::flip(patch, patch, -1);
         o.texture = patch;
         o.velocity = {s.large_speed, 0.15 * s.large_speed};
         o.start = cv::Point2d(mid.x, mid.y - 0.2 * hh) - o.velocity * (0.5 * n);
+        if (s.large_enters) {
+            o.velocity = s.camera.pan + cv::Point2d(s.large_speed, 0);
+            o.start = cv::Point2d(c0.x - hw - 0.5 * patch.cols - 4, mid.y);
+        }
         c.objects.push_back(o);
+    }
+    cv::Mat ground = world;
+    if (s.world_contrast != 1.0) {
+        const cv::Scalar mean = cv::mean(world);
+        cv::GaussianBlur(world, ground, cv::Size(0, 0), 1.0);
+        cv::addWeighted(ground, s.world_contrast, cv::Mat(world.size(), world.type(), mean), 1.0 - s.world_contrast, 0,
+                        ground);
     }
     cv::Mat wk;
     for (int k = 0; k < n; ++k) {
-        world.copyTo(wk);
+        ground.copyTo(wk);
         for (const auto& o : c.objects) draw(wk, o, k);
         cv::Mat frame;
         const Similarity& m = c.world_to_frame[k];

@@ -40,7 +40,9 @@ public:
 
 // Before RANSAC the detector's exclusion() (moving keypoints of the frame
 // before, remembered object regions) as long as min_background_share of the
-// matches remain; after RANSAC its candidates under the registration.
+// matches remain, or at least kMinSpreadKept matches spread over kMinSpread
+// of the grid cells the matches occupy (a large mover holding most of the
+// keypoints); after RANSAC its candidates under the registration.
 class DetectorMotionExclusion final : public MotionExclusion {
 public:
     DetectorMotionExclusion(const MovingObjectDetector& detector, double min_background_share)
@@ -48,6 +50,9 @@ public:
     std::vector<uint8_t> fit_mask(const Correspondences& m, int min_inliers) const override;
     std::vector<uint8_t> moving(const Correspondences& m, const Features& cur, const cv::Matx33d& registration,
                                 const std::vector<uint8_t>& inliers) const override;
+
+    static constexpr size_t kMinSpreadKept = 40;
+    static constexpr double kMinSpread = 0.5;
 
 private:
     const MovingObjectDetector& detector_;
