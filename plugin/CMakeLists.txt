@@ -1,5 +1,5 @@
 # aerostab.so: the C ABI (include/aerostab_plugin.h) over core/.
-set(AEROSTAB_PLUGIN_SOURCES src/plugin.cpp src/param_registry.cpp src/frame_fingerprint.cpp src/frame_times.cpp)
+set(AEROSTAB_PLUGIN_SOURCES src/entry_points.cpp src/instance.cpp src/analysis.cpp src/render.cpp src/objects.cpp src/param_registry.cpp src/frame_fingerprint.cpp src/frame_times.cpp)
 # fuzz/ compiles the same sources into its targets (a MODULE cannot be linked).
 list(TRANSFORM AEROSTAB_PLUGIN_SOURCES PREPEND ${CMAKE_CURRENT_SOURCE_DIR}/ OUTPUT_VARIABLE _abs)
 set(AEROSTAB_PLUGIN_SOURCE_FILES ${_abs} PARENT_SCOPE)

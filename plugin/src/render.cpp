@@ -1,0 +1,253 @@
+// render.cpp — pass 2 through the ABI: begin_render (reads the log, plans
+// the path), render_frame, end_render, find_frame, and the boxes of draw_tracks.
+#include <algorithm>
+#include <cerrno>
+#include <cmath>
+#include <cstdio>
+#include <chrono>
+#include <cstddef>
+#include <cstdint>
+#include <cstring>
+#include <fstream>
+#include <memory>
+#include <set>
+#include <sstream>
+#include <string>
+#include <opencv2/imgproc.hpp>
+#include "frame_fingerprint.hpp"
+#include "number_text.hpp"
+
+#include "instance.hpp"
+
+using namespace aerostab;
+
+namespace aerostab::plugin {
+
+namespace {
+
+// Boxes with their ids in `colour`, as in the paper's figures (red).
+void draw_objects(cv::Mat& dst, const std::vector<std::pair<int, cv::Rect2d>>& boxes, const cv::Scalar& red) {
+    const int t = std::max(1, dst.rows / 540);
+    for (const auto& [id, b] : boxes) {
+        const cv::Rect r(static_cast<int>(std::lround(b.x)), static_cast<int>(std::lround(b.y)),
+                         std::max(1, static_cast<int>(std::lround(b.width))), std::max(1, static_cast<int>(std::lround(b.height))));
+        cv::rectangle(dst, r, red, t);
+        cv::putText(dst, std::to_string(id), cv::Point(r.x, std::max(8 * t, r.y - 2)), cv::FONT_HERSHEY_SIMPLEX, 0.35 * t,
+                    red, 1, cv::LINE_AA);
+    }
+}
+
+// The same boxes on a planar frame: drawn once into a luma-sized mask, which
+// each plane takes at its own resolution (a chroma sample is painted when
+// any luma pixel it stands for is), so Y and chroma stay aligned.
+void draw_objects_planar(std::vector<cv::Mat>& planes, const std::vector<PlaneGeometry>& geometry, bool full_range,
+                         const std::vector<std::pair<int, cv::Rect2d>>& boxes) {
+    if (boxes.empty()) return;
+    cv::Mat mask = cv::Mat::zeros(planes[0].size(), CV_8U);
+    draw_objects(mask, boxes, cv::Scalar(255));
+    // Red (R=255, G=B=0) in BT.601 Y'CbCr, 8-bit limited / full range.
+    const double limited[3] = {81, 90, 240}, full[3] = {76, 85, 255};
+    cv::Mat sub;
+    for (size_t i = 0; i < planes.size(); ++i) {
+        const PlaneGeometry& g = geometry[i];
+        const double v = (full_range ? full[i] : limited[i]) * (1 << (g.bits - 8));
+        if (planes[i].size() == mask.size()) {
+            planes[i].setTo(cv::Scalar(v), mask);
+            continue;
+        }
+        cv::resize(mask, sub, planes[i].size(), 0, 0, cv::INTER_AREA);
+        planes[i].setTo(cv::Scalar(v), sub);
+    }
+}
+
+// The stale-log check of a frame in the log (see render_frame in the header).
+aerostab_status check_fingerprint(aerostab_instance* inst, const aerostab_frame* in) {
+    if (!inst->check_fingerprints) return AEROSTAB_OK;
+    if (!inst->stale_error.empty()) return fail(inst, AEROSTAB_ERR_WRONG_FRAME, inst->stale_error);
+    const auto& logged = inst->log.frames[static_cast<size_t>(in->index)].fingerprint;
+    const double d = plugin::fingerprint_distance(fingerprint_of(inst, in), logged);
+    if (d <= plugin::kFingerprintTolerance) {
+        inst->frame_matched = true;
+        return AEROSTAB_OK;
+    }
+    const std::string why = "the frame at time " + plugin::number_text(in->timestamp) + " does not look like frame " +
+                            std::to_string(in->index) + " analysed in pass 1 (difference " +
+                            plugin::number_text(std::round(d * 10) / 10) + " levels)";
+    if (inst->frame_matched) return fail(inst, AEROSTAB_ERR_WRONG_FRAME, why);
+    // The first frame decides for the pass: a log from another clip must not
+    // stabilize the frames that happen to look alike.
+    inst->stale_error = why + ": the log is from another clip, or the clip's start changed; run pass 1 again";
+    return fail(inst, AEROSTAB_ERR_WRONG_FRAME, inst->stale_error);
+}
+
+}  // namespace
+
+aerostab_status api_begin_render(aerostab_instance* inst, const aerostab_stream_info* info) {
+    return guarded(inst, [&] {
+        if (inst->state != aerostab_instance::State::Idle)
+            return fail(inst, AEROSTAB_ERR_STATE, "begin_render during another pass");
+        aerostab_stream_info si;
+        if (aerostab_status s = check_info(inst, info, si)) return s;
+        const std::string path = inst->settings.log;
+        if (path.empty()) return fail(inst, AEROSTAB_ERR_INVALID_ARGUMENT, "parameter 'log' (the log path) is not set");
+        std::ifstream in(path, std::ios::binary);
+        if (!in) return fail(inst, AEROSTAB_ERR_IO, "cannot read log " + path + ": " + std::strerror(errno));
+        std::ostringstream text;
+        text << in.rdbuf();
+        AnalysisLog log;
+        try {
+            log = parse_log(text.str());
+        } catch (const LogError& e) {
+            return fail(inst, AEROSTAB_ERR_LOG, path + ": " + e.what());
+        }
+        // The frei0r filter wrote its counting in a comment before the log had `times`.
+        if (log.times == LogTimes::Unknown && text.str().find("\n# frei0r-timing counted\n") != std::string::npos)
+            log.times = LogTimes::Counted;
+        if (log.width != info->width || log.height != info->height)
+            return fail(inst, AEROSTAB_ERR_LOG,
+                        path + " was made for " + std::to_string(log.width) + "x" + std::to_string(log.height) +
+                            " frames, this stream is " + std::to_string(info->width) + "x" +
+                            std::to_string(info->height));
+        if (info->frame_count >= 0 && info->frame_count != static_cast<int64_t>(log.frames.size()))
+            return fail(inst, AEROSTAB_ERR_LOG,
+                        path + " has " + std::to_string(log.frames.size()) + " frames, this stream has " +
+                            std::to_string(info->frame_count));
+        RenderPlan plan;
+        try {
+            plan = plan_render(log, inst->settings.render);
+        } catch (const std::invalid_argument& e) {
+            return fail(inst, AEROSTAB_ERR_BAD_VALUE, e.what());
+        }
+        inst->rendering_timed = true;
+        inst->warp_ms = 0;
+        inst->rendered = 0;
+        inst->compensator = std::make_unique<Compensator>(std::move(plan),
+                                                          make_border_filler(inst->settings.render.border), info->width,
+                                                          info->height, inst->settings.interpolation_flag());
+        inst->after.reset();
+        inst->after_done = false;
+        inst->after_input.clear();
+        inst->after_stabilized.clear();
+        inst->query_plan.reset();
+        if (inst->settings.detect == "after") {
+            const AnalysisParams ap = inst->settings.analysis_params();
+            try {
+                inst->after = std::make_unique<StabilizedObjectDetector>(
+                    inst->settings.analysis.objects, cv::Size(info->width, info->height), ap.analysis_width,
+                    ap.detector, ap.detector_params, ap.ratio, inst->settings.detect_registration);
+            } catch (const std::invalid_argument& e) {
+                return fail(inst, AEROSTAB_ERR_BAD_VALUE, e.what());
+            }
+        }
+        inst->log = std::move(log);
+        inst->have_log = true;
+        inst->info = si;
+        set_planes(inst);
+        const FingerprintGrid& g = inst->log.fingerprints;
+        inst->check_fingerprints = g == FingerprintGrid{plugin::kFingerprintCols, plugin::kFingerprintRows,
+                                                        plugin::fingerprint_source(!inst->planes.empty())};
+        inst->frame_matched = false;
+        inst->stale_error.clear();
+        inst->frame_times.reset();
+        inst->state = aerostab_instance::State::Rendering;
+        return AEROSTAB_OK;
+    });
+}
+
+aerostab_status api_render_frame(aerostab_instance* inst, const aerostab_frame* in, aerostab_frame* out) {
+    return guarded(inst, [&] {
+        if (inst->state != aerostab_instance::State::Rendering)
+            return fail(inst, AEROSTAB_ERR_STATE, "render_frame outside begin_render/end_render");
+        if (aerostab_status s = check_frame(inst, in, "input")) return s;
+        if (aerostab_status s = check_frame(inst, out, "output")) return s;
+        for (const auto& a : spans(inst, in))
+            for (const auto& b : spans(inst, out))
+                if (a.first < b.second && b.first < a.second)
+                    return fail(inst, AEROSTAB_ERR_INVALID_ARGUMENT, "input and output frames overlap");
+        const bool planar = !inst->planes.empty();
+        cv::Mat src, dst;
+        std::vector<cv::Mat> src_planes, dst_planes;
+        if (planar) {
+            src_planes = wrap_planes(inst, in);
+            dst_planes = wrap_planes(inst, out);
+        } else {
+            src = wrap(in);
+            dst = wrap(out);
+        }
+        // never garbage: a frame that cannot be rendered passes through unchanged
+        const auto pass_through = [&] {
+            if (planar)
+                for (size_t i = 0; i < src_planes.size(); ++i) src_planes[i].copyTo(dst_planes[i]);
+            else
+                src.copyTo(dst);
+        };
+        if (in->index < 0 || in->index >= inst->compensator->frame_count()) {
+            pass_through();
+            return fail(inst, AEROSTAB_ERR_LOG,
+                        "frame " + std::to_string(in->index) + " is not in the log (" +
+                            std::to_string(inst->compensator->frame_count()) + " frames); passed through unchanged");
+        }
+        if (aerostab_status s = check_fingerprint(inst, in)) {
+            pass_through();
+            return s;
+        }
+        const auto warp_start = std::chrono::steady_clock::now();
+        if (planar)
+            inst->compensator->render_planes(src_planes, dst_planes, inst->planes, in->index);
+        else
+            inst->compensator->render(src, dst, in->index);
+        inst->warp_ms += std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - warp_start).count();
+        ++inst->rendered;
+        if (inst->after && !inst->after_done) {  // before anything is drawn on it
+            if (planar)
+                inst->after->push(luma_to_grey(dst_planes[0], inst->full_range, inst->planes[0].bits), in->index);
+            else
+                inst->after->push(dst, in->index);
+        }
+        if (inst->settings.draw_tracks) {
+            std::vector<std::pair<int, cv::Rect2d>> boxes;
+            if (inst->after) {
+                boxes = inst->after->current();
+            } else if (inst->after_done) {
+                for (const auto& o : inst->after_stabilized[static_cast<size_t>(in->index)])
+                    boxes.emplace_back(o.track_id, cv::Rect2d(o.x, o.y, o.w, o.h));
+            } else {
+                const Similarity& c = inst->compensator->plan().corrections[static_cast<size_t>(in->index)];
+                for (const auto& o : inst->log.frames[static_cast<size_t>(in->index)].objects)
+                    boxes.emplace_back(o.track_id, map_box(o.x, o.y, o.w, o.h, c, in->width, in->height));
+            }
+            if (planar)
+                draw_objects_planar(dst_planes, inst->planes, inst->full_range, boxes);
+            else
+                draw_objects(dst, boxes,
+                             in->pixfmt == AEROSTAB_PIX_RGBA32 ? cv::Scalar(255, 0, 0, 255) : cv::Scalar(0, 0, 255));
+        }
+        return AEROSTAB_OK;
+    });
+}
+
+aerostab_status api_end_render(aerostab_instance* inst) {
+    return guarded(inst, [&] {
+        if (inst->state != aerostab_instance::State::Rendering)
+            return fail(inst, AEROSTAB_ERR_STATE, "end_render without begin_render");
+        finish_after(inst);
+        inst->compensator.reset();
+        inst->state = aerostab_instance::State::Idle;
+        return AEROSTAB_OK;
+    });
+}
+
+aerostab_status api_find_frame(aerostab_instance* inst, double time, int64_t* index) {
+    return guarded(inst, [&] {
+        if (!index) return fail(inst, AEROSTAB_ERR_INVALID_ARGUMENT, "NULL index");
+        if (inst->state != aerostab_instance::State::Rendering)
+            return fail(inst, AEROSTAB_ERR_STATE, "find_frame outside begin_render/end_render");
+        if (!inst->frame_times) inst->frame_times = std::make_unique<plugin::FrameTimes>(inst->log, inst->settings.log);
+        const plugin::FrameTimes& t = *inst->frame_times;
+        if (!t.error().empty()) return fail(inst, AEROSTAB_ERR_LOG, t.error());
+        std::string why;
+        return t.find(time, *index, why) ? AEROSTAB_OK : fail(inst, AEROSTAB_ERR_INVALID_ARGUMENT, why);
+    });
+}
+
+}  // namespace aerostab::plugin
