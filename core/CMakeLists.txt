@@ -13,6 +13,7 @@ add_library(aerostab_core STATIC
   src/smoother.cpp
   src/zoom.cpp
   src/border_filler.cpp
+  src/neighbour_fill.cpp
   src/render_plan.cpp
   src/compensator.cpp
   src/planar.cpp

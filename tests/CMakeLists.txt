@@ -21,6 +21,7 @@ add_executable(core_tests
   test_parallax.cpp
   test_point_tracker.cpp
   test_planar.cpp
+  test_neighbour_fill.cpp
 )
 target_link_libraries(core_tests PRIVATE aerostab_core GTest::gtest_main)
 target_compile_definitions(core_tests PRIVATE AEROSTAB_SAMPLES_DIR="${PROJECT_SOURCE_DIR}/samples")
