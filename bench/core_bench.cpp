@@ -18,6 +18,8 @@
 //   MovingObjects    MovingObjectDetector::process per frame, over a 24-frame pan of the still (no movers)
 //   WarpBGR          pass 2's warp of a full BGR frame (core BlackBorder, bilinear)
 //   WarpYUV420       the same warp per plane of a YUV 4:2:0 frame (Y full size, U and V half size)
+//   NeighbourFillYUV420  border=fill of one YUV 4:2:0 frame at zoom 1 (NeighbourFill::render, window 10,
+//                    21 frames of a shaky hover of about 1% of the width, held at the middle frame's view)
 //   BuildPyramid, GoodFeatures, OpticalFlowLK/N   OpenCV pyramidal LK at the analysis size (N tracked points)
 #include <benchmark/benchmark.h>
 
@@ -41,6 +43,7 @@
 #include "aerostab/matcher.hpp"
 #include "aerostab/motion_model.hpp"
 #include "aerostab/moving_objects.hpp"
+#include "aerostab/neighbour_fill.hpp"
 #include "aerostab/ransac.hpp"
 #include "aerostab/similarity.hpp"
 
@@ -326,6 +329,41 @@ void BM_WarpYUV420(benchmark::State& st) {
     per_frame(st);
 }
 
+// border=fill: 21 frames of the still along a shaky path (translations of
+// about 1% of the width, rotations of 0.01 rad), output held at frame 10's
+// view, so every frame but 10 leaves a border its neighbours fill.
+void BM_NeighbourFillYUV420(benchmark::State& st) {
+    const Pair& p = pair_of(int(st.range(0)));
+    const int w = p.bgr.cols, h = p.bgr.rows, n = 21, k = 10;
+    const double amp = 0.01 * w;
+    std::vector<FillFrame> frames(n);
+    std::vector<std::vector<cv::Mat>> planes(n);
+    for (int j = 0; j < n; ++j) {
+        const double t = j;
+        frames[j].view = Similarity::from_params(1.0, 0.01 * std::sin(0.9 * t), amp * std::sin(0.7 * t),
+                                                 amp * std::cos(0.55 * t));
+        cv::Mat f, yuv;
+        cv::warpAffine(p.bgr, f, frames[j].view.to_pixel_affine(w, h), p.bgr.size(), cv::INTER_LINEAR | cv::WARP_INVERSE_MAP,
+                       cv::BORDER_REFLECT);
+        cv::cvtColor(f, yuv, cv::COLOR_BGR2YUV_I420);
+        planes[j] = {yuv.rowRange(0, h).clone(), yuv.rowRange(h, h + h / 4).reshape(1, h / 2).clone(),
+                     yuv.rowRange(h + h / 4, h + h / 2).reshape(1, h / 2).clone()};
+    }
+    for (int j = 0; j < n; ++j) frames[j].correction = frames[k].view.inverse().after(frames[j].view);
+    const auto geo = yuv_planes(1, 1, ChromaSiting::Left, false, 8);
+    NeighbourFill fill(FillParams{}, frames, w, h, {geo.begin(), geo.end()}, cv::INTER_LINEAR, true);
+    for (int j = 0; j < n; ++j) fill.push(planes[j], j);
+    std::vector<cv::Mat> out;
+    cv::Mat mask;
+    int64_t target = 0;
+    for (auto _ : st) {
+        fill.render(target, out, &mask);  // every frame of the ring in turn
+        target = (target + 1) % n;
+        benchmark::DoNotOptimize(out[0].data);
+    }
+    per_frame(st);
+}
+
 // Optical flow at the analysis size of the 1080p pair (the cheaper analysis
 // being designed: track corners instead of matching SIFT descriptors).
 constexpr int kLkHeight = 1080;
@@ -399,6 +437,7 @@ BENCHMARK(BM_RansacSimilarity)->Apply(sizes);
 BENCHMARK(BM_MovingObjects)->Apply(sizes);
 BENCHMARK(BM_WarpBGR)->Apply(sizes);
 BENCHMARK(BM_WarpYUV420)->Apply(sizes);
+BENCHMARK(BM_NeighbourFillYUV420)->Apply(sizes);
 BENCHMARK(BM_BuildPyramid)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_GoodFeatures)->Arg(300)->Arg(600)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_OpticalFlowLK)->ArgNames({"points", "pyramids"})->ArgsProduct({{300, 600}, {0, 1}})->Unit(benchmark::kMillisecond);

@@ -229,11 +229,34 @@ StabilizedObjectDetector::StabilizedObjectDetector(const MovingObjectParams& p, 
 
 StabilizedObjectDetector::~StabilizedObjectDetector() = default;
 
-void StabilizedObjectDetector::push(const cv::Mat& frame, int64_t index) {
+void StabilizedObjectDetector::push(const cv::Mat& frame, int64_t index, const cv::Mat& valid) {
     Impl& s = *impl_;
     if (frame.size() != s.frame_size || frame.depth() != CV_8U) throw std::invalid_argument("frame does not match");
+    if (!valid.empty() && (valid.size() != s.frame_size || valid.type() != CV_8U))
+        throw std::invalid_argument("valid mask does not match the frame");
     const cv::Mat small = analysis_gray(frame, s.analysis_size);
     Features f = s.detector->detect(small);
+    if (!valid.empty()) {
+        // Keep the keypoints whose neighbourhood (the descriptor's support) is the frame's own picture.
+        cv::Mat v;
+        cv::resize(valid, v, s.analysis_size, 0, 0, cv::INTER_AREA);
+        cv::erode(v, v, cv::getStructuringElement(cv::MORPH_RECT, cv::Size(7, 7)));
+        Features kept;
+        kept.norm = f.norm;
+        std::vector<int> rows;
+        for (size_t i = 0; i < f.keypoints.size(); ++i) {
+            const cv::Point p(std::clamp(static_cast<int>(f.keypoints[i].pt.x), 0, v.cols - 1),
+                              std::clamp(static_cast<int>(f.keypoints[i].pt.y), 0, v.rows - 1));
+            if (v.at<uint8_t>(p) < 255) continue;
+            kept.keypoints.push_back(f.keypoints[i]);
+            rows.push_back(static_cast<int>(i));
+        }
+        if (!f.descriptors.empty()) {
+            kept.descriptors.create(static_cast<int>(rows.size()), f.descriptors.cols, f.descriptors.type());
+            for (size_t r = 0; r < rows.size(); ++r) f.descriptors.row(rows[r]).copyTo(kept.descriptors.row(static_cast<int>(r)));
+        }
+        f = std::move(kept);
+    }
     Correspondences m;
     Similarity motion;
     bool ok = false;

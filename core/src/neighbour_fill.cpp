@@ -15,6 +15,8 @@ namespace {
 
 constexpr int kTile = 32;           // luma pixels; even, so chroma tiles of 4:2:x planes align
 constexpr float kCovered = 1e-3f;   // total weight above which a pixel counts as filled
+constexpr float kWorthAdding = 0.02f;  // a source adds nothing where it would add less weight than this
+constexpr float kLeft = 0.01f;         // a pixel with less weight than this left to take is done
 
 // The output rectangle of plane g that luma rectangle r stands for.
 cv::Rect plane_rect(const cv::Rect& r, const PlaneGeometry& g, cv::Size plane) {
@@ -31,38 +33,31 @@ cv::Matx23d shifted(cv::Matx23d m, double x, double y) {
     return m;
 }
 
-// acc += c * img, per channel (c: one channel float, img: any 8/16-bit).
-void accumulate(cv::Mat& acc, const cv::Mat& img, const cv::Mat& c) {
-    cv::Mat f;
-    img.convertTo(f, CV_MAKETYPE(CV_32F, img.channels()));
-    if (img.channels() == 1) {
-        acc += f.mul(c);
-        return;
-    }
-    std::vector<cv::Mat> ch;
-    cv::split(f, ch);
-    for (auto& x : ch) x = x.mul(c);
-    cv::Mat m;
-    cv::merge(ch, m);
-    acc += m;
+// Bilinear weight (8-bit map, 0 outside) at (u, v), in 0..1.
+inline float weight_at(const cv::Mat& w, double u, double v) {
+    const int x0 = static_cast<int>(std::floor(u)), y0 = static_cast<int>(std::floor(v));
+    if (x0 < -1 || y0 < -1 || x0 >= w.cols || y0 >= w.rows) return 0.0f;
+    const float fx = static_cast<float>(u - x0), fy = static_cast<float>(v - y0);
+    const auto at = [&](int x, int y) -> float {
+        return (x < 0 || y < 0 || x >= w.cols || y >= w.rows) ? 0.0f : w.ptr<uint8_t>(y)[x];
+    };
+    const float top = at(x0, y0) + fx * (at(x0 + 1, y0) - at(x0, y0));
+    const float bot = at(x0, y0 + 1) + fx * (at(x0 + 1, y0 + 1) - at(x0, y0 + 1));
+    return (top + fy * (bot - top)) * (1.0f / 255.0f);
 }
 
-// acc / total where total > kCovered, as the plane's type, into dst.
-void normalise_into(const cv::Mat& acc, const cv::Mat& total, const cv::Mat& covered, cv::Mat& dst) {
-    cv::Mat t;
-    cv::max(total, kCovered, t);
-    cv::Mat r;
-    if (acc.channels() == 1) {
-        r = acc / t;
-    } else {
-        std::vector<cv::Mat> ch;
-        cv::split(acc, ch);
-        for (auto& x : ch) x = x / t;
-        cv::merge(ch, r);
-    }
-    cv::Mat typed;
-    r.convertTo(typed, dst.type());
-    typed.copyTo(dst, covered);
+// acc[ch] += c * (img bilinear at (u, v), edges replicated), for an 8- or 16-bit image of `ch` channels.
+template <typename T>
+inline void add_sample(const cv::Mat& img, double u, double v, float c, float* acc, int ch) {
+    const double uc = std::clamp(u, 0.0, img.cols - 1.0), vc = std::clamp(v, 0.0, img.rows - 1.0);
+    const int x0 = std::min(static_cast<int>(uc), img.cols - 1), y0 = std::min(static_cast<int>(vc), img.rows - 1);
+    const int x1 = std::min(x0 + 1, img.cols - 1), y1 = std::min(y0 + 1, img.rows - 1);
+    const float fx = static_cast<float>(uc - x0), fy = static_cast<float>(vc - y0);
+    const T* r0 = img.ptr<T>(y0);
+    const T* r1 = img.ptr<T>(y1);
+    const float w00 = (1 - fx) * (1 - fy), w01 = fx * (1 - fy), w10 = (1 - fx) * fy, w11 = fx * fy;
+    for (int k = 0; k < ch; ++k)
+        acc[k] += c * (w00 * r0[x0 * ch + k] + w01 * r0[x1 * ch + k] + w10 * r1[x0 * ch + k] + w11 * r1[x1 * ch + k]);
 }
 
 }  // namespace
@@ -154,6 +149,81 @@ size_t NeighbourFill::ring_bytes() const {
     return n + base_weight_.total();
 }
 
+NeighbourFill::Cover NeighbourFill::cover(const cv::Matx23d& inv, const cv::Rect& r, const FillFrame& f) const {
+    double x0 = 1e300, y0 = 1e300, x1 = -1e300, y1 = -1e300;
+    for (const cv::Point2d p : {cv::Point2d(r.x, r.y), cv::Point2d(r.x + r.width - 1, r.y),
+                                cv::Point2d(r.x, r.y + r.height - 1), cv::Point2d(r.x + r.width - 1, r.y + r.height - 1)}) {
+        const double u = inv(0, 0) * p.x + inv(0, 1) * p.y + inv(0, 2), v = inv(1, 0) * p.x + inv(1, 1) * p.y + inv(1, 2);
+        x0 = std::min(x0, u), x1 = std::max(x1, u), y0 = std::min(y0, v), y1 = std::max(y1, v);
+    }
+    if (x1 < -1 || y1 < -1 || x0 > width_ || y0 > height_) return Cover::None;
+    // The weight is full from `feather` pixels inside the edge (and a pixel more for the interpolation).
+    const double f_in = params_.feather;
+    if (x0 < f_in || y0 < f_in || x1 > width_ - 1 - f_in || y1 > height_ - 1 - f_in) return Cover::Partial;
+    const double grow = params_.object_margin + params_.feather + 1;
+    for (const cv::Rect2d& b : f.excluded)
+        if (x1 >= b.x - grow && x0 <= b.x + b.width + grow && y1 >= b.y - grow && y0 <= b.y + b.height + grow)
+            return Cover::Partial;
+    return Cover::Full;
+}
+
+void NeighbourFill::fall_back(const cv::Mat& empty, const std::vector<cv::Rect>& rects,
+                              const std::vector<PlaneGeometry>& geo, const std::vector<cv::Size>& psize,
+                              const std::vector<cv::Mat>& current, const cv::Matx23d& mk,
+                              std::vector<cv::Mat>& out) const {
+    const cv::Size size(width_, height_);
+    for (size_t i = 0; i < out.size(); ++i) {
+        cv::Mat em;
+        if (psize[i] == size) em = empty;
+        else cv::resize(empty, em, psize[i], 0, 0, cv::INTER_NEAREST);
+        if (params_.fallback == "black") {
+            out[i].setTo(geo[i].black, em);
+            continue;
+        }
+        if (params_.fallback == "replicate") {
+            cv::Mat rep;
+            cv::warpAffine(current[i], rep, packed_ ? mk : plane_affine(mk, geo[i]), psize[i], interpolation_,
+                           cv::BORDER_REPLICATE);
+            rep.copyTo(out[i], em);
+            continue;
+        }
+        // extrapolate: each empty pixel takes the colour of the nearest pixel
+        // with picture, looked for within a tile around its rectangle.
+        const size_t es = out[i].elemSize();
+        for (const cv::Rect& lr : rects) {
+            const cv::Rect grown = cv::Rect(lr.x - kTile, lr.y - kTile, lr.width + 2 * kTile, lr.height + 2 * kTile) &
+                                   cv::Rect(0, 0, width_, height_);
+            const cv::Rect r = packed_ ? grown : plane_rect(grown, geo[i], psize[i]);
+            const cv::Mat e = em(r);
+            cv::Mat dist, labels;
+            cv::distanceTransform(e, dist, labels, cv::DIST_L2, 3, cv::DIST_LABEL_PIXEL);
+            std::vector<cv::Point> seeds;  // the labels count the zero (picture) pixels in raster order
+            for (int y = 0; y < e.rows; ++y) {
+                const uint8_t* row = e.ptr<uint8_t>(y);
+                for (int x = 0; x < e.cols; ++x)
+                    if (!row[x]) seeds.emplace_back(x, y);
+            }
+            if (seeds.empty()) {  // no picture near: the current frame's edge, replicated
+                cv::Mat rep;
+                cv::warpAffine(current[i], rep, shifted(packed_ ? mk : plane_affine(mk, geo[i]), r.x, r.y), r.size(),
+                               interpolation_, cv::BORDER_REPLICATE);
+                rep.copyTo(out[i](r), e);
+                continue;
+            }
+            cv::Mat o = out[i](r);
+            for (int y = 0; y < e.rows; ++y) {
+                const uint8_t* row = e.ptr<uint8_t>(y);
+                const int* lab = labels.ptr<int>(y);
+                for (int x = 0; x < e.cols; ++x) {
+                    if (!row[x]) continue;
+                    const size_t l = static_cast<size_t>(std::clamp(lab[x], 1, static_cast<int>(seeds.size()))) - 1;
+                    std::memcpy(o.ptr(y, x), o.ptr(seeds[l].y, seeds[l].x), es);
+                }
+            }
+        }
+    }
+}
+
 void NeighbourFill::render(int64_t k, std::vector<cv::Mat>& out, cv::Mat* mask_out) const {
     const Held* cur = find(k);
     if (!cur) throw std::logic_error("frame " + std::to_string(k) + " is not in the fill ring");
@@ -174,9 +244,6 @@ void NeighbourFill::render(int64_t k, std::vector<cv::Mat>& out, cv::Mat* mask_o
         cv::warpAffine(cur->planes[i], out[i], packed_ ? mk : plane_affine(mk, geo[i]), psize[i], interpolation_,
                        cv::BORDER_CONSTANT, geo[i].black);
     }
-    // The current frame's weight: 255 well inside it, falling to 0 at and beyond its edges.
-    cv::Mat a_cur;
-    cv::warpAffine(base_weight_, a_cur, mk, size, cv::INTER_LINEAR, cv::BORDER_CONSTANT, cv::Scalar(0));
     cv::Mat mask(size, CV_8U, cv::Scalar(kMaskCurrent));
 
     // Sources other than the current frame: same shot, measured, within the window, nearest first.
@@ -193,127 +260,185 @@ void NeighbourFill::render(int64_t k, std::vector<cv::Mat>& out, cv::Mat* mask_o
         const int64_t da = std::llabs(a->index - k), db = std::llabs(b->index - k);
         return da != db ? da < db : a->index < b->index;  // ties: the past first
     });
-    std::vector<cv::Matx23d> maps;
-    for (const Held* h : sources) maps.push_back(map(h->index, k));
-
-    // The rectangles to composite: runs of tiles in which the current frame's weight is below full.
-    cv::Mat need = a_cur < 255;
-    std::vector<cv::Rect> rects;
-    for (int ty = 0; ty < height_; ty += kTile) {
-        const int th = std::min(kTile, height_ - ty);
-        int run = -1;
-        for (int tx = 0; tx <= width_; tx += kTile) {
-            bool needed = false;
-            if (tx < width_) needed = cv::countNonZero(need(cv::Rect(tx, ty, std::min(kTile, width_ - tx), th))) > 0;
-            if (needed && run < 0) run = tx;
-            if (!needed && run >= 0) {
-                rects.emplace_back(run, ty, std::min(tx, width_) - run, th);
-                run = -1;
-            }
-        }
+    std::vector<cv::Matx23d> maps, inverse;
+    for (const Held* h : sources) {
+        maps.push_back(map(h->index, k));
+        cv::Matx23d inv;
+        cv::invertAffineTransform(maps.back(), inv);
+        inverse.push_back(inv);
     }
 
+    // Tile by tile where the current frame's weight is below full (its edge
+    // band and beyond). Each source adds c = its weight x what is left of the
+    // pixel (nearest first, so the nearest frame in time dominates). Only the
+    // "open" pixels are worked on: those with weight still to take (and the
+    // chroma samples whose block has one).
+    cv::Matx23d inv_k;
+    cv::invertAffineTransform(mk, inv_k);
+    const FillFrame no_objects;
     bool any_empty = false;
     cv::Mat empty_mask(size, CV_8U, cv::Scalar(0));
-    for (const cv::Rect& r : rects) {
-        cv::Mat trans(r.size(), CV_32F, cv::Scalar(1.0f));
-        std::vector<cv::Mat> acc(np);
-        std::vector<cv::Rect> pr(np);
-        for (size_t i = 0; i < np; ++i) {
-            pr[i] = packed_ ? r : plane_rect(r, geo[i], psize[i]);
-            acc[i] = cv::Mat::zeros(pr[i].size(), CV_MAKETYPE(CV_32F, cur->planes[i].channels()));
-        }
-        cv::Mat a, c, cp, warped;
-        const auto add = [&](const Held& h, const cv::Matx23d& m) {
-            cv::warpAffine(h.weight, a, shifted(m, r.x, r.y), r.size(), cv::INTER_LINEAR, cv::BORDER_CONSTANT,
-                           cv::Scalar(0));
-            double amax = 0;
-            cv::minMaxLoc(a, nullptr, &amax);
-            if (amax <= 0) return;
-            a.convertTo(c, CV_32F, 1.0 / 255);
-            c = c.mul(trans);
-            trans -= c;
+    std::vector<cv::Rect> empty_rects;
+    std::vector<float> trans, c, a_cur;
+    std::vector<int> open, still_open;
+    std::vector<std::vector<int>> open_p(np);  // open samples of each plane (plane tile index)
+    std::vector<std::vector<float>> acc(np);
+    std::vector<cv::Rect> pr(np);
+    std::vector<cv::Matx23d> inv_p(np);
+    for (int ty = 0; ty < height_; ty += kTile)
+        for (int tx = 0; tx < width_; tx += kTile) {
+            const cv::Rect r(tx, ty, std::min(kTile, width_ - tx), std::min(kTile, height_ - ty));
+            if (cover(inv_k, r, no_objects) == Cover::Full) continue;  // the current frame alone, at full weight
+            const int tw = r.width, th = r.height;
+            const size_t n = static_cast<size_t>(tw) * th;
+            a_cur.resize(n);
+            trans.resize(n);
+            open.clear();
+            for (int y = 0; y < th; ++y)
+                for (int x = 0; x < tw; ++x) {
+                    const double ox = r.x + x, oy = r.y + y;
+                    const size_t q = static_cast<size_t>(y) * tw + x;
+                    a_cur[q] = weight_at(base_weight_, inv_k(0, 0) * ox + inv_k(0, 1) * oy + inv_k(0, 2),
+                                         inv_k(1, 0) * ox + inv_k(1, 1) * oy + inv_k(1, 2));
+                    trans[q] = 1.0f - a_cur[q];
+                    if (a_cur[q] < 1.0f) open.push_back(static_cast<int>(q));
+                }
+            if (open.empty()) continue;
+            // The planes' open samples, and the current frame's share of them (out holds its warp).
             for (size_t i = 0; i < np; ++i) {
-                const cv::Matx23d pm = packed_ ? m : plane_affine(m, geo[i]);
-                cv::warpAffine(h.planes[i], warped, shifted(pm, pr[i].x, pr[i].y), pr[i].size(), interpolation_,
-                               cv::BORDER_REPLICATE);
-                if (pr[i].size() == r.size()) cp = c;
-                else cv::resize(c, cp, pr[i].size(), 0, 0, cv::INTER_AREA);
-                accumulate(acc[i], warped, cp);
+                const PlaneGeometry& g = geo[i];
+                pr[i] = packed_ ? r : plane_rect(r, geo[i], psize[i]);
+                const int pw = pr[i].width, ch = out[i].channels();
+                open_p[i].clear();
+                if (pr[i].size() == r.size()) {
+                    open_p[i] = open;
+                } else {
+                    std::vector<char> seen(pr[i].area(), 0);
+                    for (int q : open) {
+                        const int ps = ((q / tw) / g.sub_y) * pw + (q % tw) / g.sub_x;
+                        if (!seen[ps]) seen[ps] = 1, open_p[i].push_back(ps);
+                    }
+                }
+                acc[i].assign(pr[i].area() * static_cast<size_t>(ch), 0.0f);
             }
-        };
-        add(*cur, mk);
-        for (size_t s = 0; s < sources.size(); ++s) {
-            double tmax = 0;
-            cv::minMaxLoc(trans, nullptr, &tmax);
-            if (tmax < 1e-3) break;
-            add(*sources[s], maps[s]);
-        }
-        cv::Mat total = 1.0f - trans;
-        cv::Mat covered = total > kCovered;
-        for (size_t i = 0; i < np; ++i) {
-            cv::Mat t, cov;
-            if (pr[i].size() == r.size()) {
-                t = total;
-                cov = covered;
-            } else {
-                cv::resize(total, t, pr[i].size(), 0, 0, cv::INTER_AREA);
-                cov = t > kCovered;
-            }
-            cv::Mat dst = out[i](pr[i]);
-            normalise_into(acc[i], t, cov, dst);
-        }
-        cv::Mat m = mask(r);
-        m.setTo(kMaskFilled, a_cur(r) == 0);
-        m.setTo(kMaskEmpty, ~covered);
-        if (cv::countNonZero(~covered) > 0) {
-            any_empty = true;
-            empty_mask(r).setTo(255, ~covered);
-        }
-    }
-
-    if (any_empty && params_.fallback != "black") {
-        for (size_t i = 0; i < np; ++i) {
-            cv::Mat em;
-            if (psize[i] == size) em = empty_mask;
-            else cv::resize(empty_mask, em, psize[i], 0, 0, cv::INTER_NEAREST);
-            if (params_.fallback == "replicate") {
-                cv::Mat rep;
-                cv::warpAffine(cur->planes[i], rep, packed_ ? mk : plane_affine(mk, geo[i]), psize[i], interpolation_,
-                               cv::BORDER_REPLICATE);
-                rep.copyTo(out[i], em);
-                continue;
-            }
-            // extrapolate: each empty pixel takes the colour of the nearest pixel with picture.
-            cv::Mat dist, labels;
-            cv::distanceTransform(em, dist, labels, cv::DIST_L2, 3, cv::DIST_LABEL_PIXEL);
-            std::vector<cv::Point> seeds;  // labels count the zero (picture) pixels in raster order
-            seeds.reserve(static_cast<size_t>(em.total()));
-            for (int y = 0; y < em.rows; ++y) {
-                const uint8_t* row = em.ptr<uint8_t>(y);
-                for (int x = 0; x < em.cols; ++x)
-                    if (!row[x]) seeds.emplace_back(x, y);
-            }
-            if (seeds.empty()) continue;
-            const size_t es = out[i].elemSize();
-            for (int y = 0; y < em.rows; ++y) {
-                const uint8_t* row = em.ptr<uint8_t>(y);
-                const int* lab = labels.ptr<int>(y);
-                for (int x = 0; x < em.cols; ++x) {
-                    if (!row[x]) continue;
-                    const size_t l = static_cast<size_t>(std::clamp(lab[x], 1, static_cast<int>(seeds.size()))) - 1;
-                    std::memcpy(out[i].ptr(y, x), out[i].ptr(seeds[l].y, seeds[l].x), es);
+            // The weight of plane i's sample ps: c over the luma pixels it stands for.
+            const auto plane_weight = [&](size_t i, int ps) -> float {
+                const PlaneGeometry& g = geo[i];
+                if (pr[i].size() == r.size()) return c[static_cast<size_t>(ps)];
+                const int px = ps % pr[i].width, py = ps / pr[i].width;
+                float sum = 0;
+                int cnt = 0;
+                for (int dy = 0; dy < g.sub_y; ++dy)
+                    for (int dx = 0; dx < g.sub_x; ++dx) {
+                        const int lx = px * g.sub_x + dx, ly = py * g.sub_y + dy;
+                        if (lx < tw && ly < th) sum += c[static_cast<size_t>(ly) * tw + lx], ++cnt;
+                    }
+                return cnt ? sum / cnt : 0.0f;
+            };
+            // Adds c to every plane's open samples: `src` sampled (inv_p: output -> source plane
+            // pixels), or, for the current frame (src null), out itself.
+            const auto add_planes = [&](const std::vector<cv::Mat>* src) {
+                for (size_t i = 0; i < np; ++i) {
+                    const int ch = out[i].channels(), pw = pr[i].width;
+                    const bool deep = out[i].depth() == CV_16U;
+                    const cv::Matx23d& iv = inv_p[i];
+                    for (int ps : open_p[i]) {
+                        const float cw = plane_weight(i, ps);
+                        if (cw <= 0) continue;
+                        float* ac = &acc[i][static_cast<size_t>(ps) * ch];
+                        const int px = pr[i].x + ps % pw, py = pr[i].y + ps / pw;
+                        if (!src) {
+                            if (deep) {
+                                const uint16_t* q = out[i].ptr<uint16_t>(py) + px * ch;
+                                for (int k2 = 0; k2 < ch; ++k2) ac[k2] += cw * q[k2];
+                            } else {
+                                const uint8_t* q = out[i].ptr<uint8_t>(py) + px * ch;
+                                for (int k2 = 0; k2 < ch; ++k2) ac[k2] += cw * q[k2];
+                            }
+                            continue;
+                        }
+                        const double u = iv(0, 0) * px + iv(0, 1) * py + iv(0, 2);
+                        const double v = iv(1, 0) * px + iv(1, 1) * py + iv(1, 2);
+                        if (deep) add_sample<uint16_t>((*src)[i], u, v, cw, ac, ch);
+                        else add_sample<uint8_t>((*src)[i], u, v, cw, ac, ch);
+                    }
+                }
+            };
+            c = a_cur;
+            add_planes(nullptr);
+            c.assign(n, 0.0f);
+            for (size_t s = 0; s < sources.size() && !open.empty(); ++s) {
+                const FillFrame& fs = frames_[static_cast<size_t>(sources[s]->index)];
+                const Cover how = cover(inverse[s], r, fs);
+                if (how == Cover::None) continue;
+                float cmax = 0;
+                const cv::Matx23d& iv = inverse[s];
+                for (int q : open) {
+                    float wgt = 1.0f;
+                    if (how == Cover::Partial) {
+                        const double ox = r.x + q % tw, oy = r.y + q / tw;
+                        wgt = weight_at(sources[s]->weight, iv(0, 0) * ox + iv(0, 1) * oy + iv(0, 2),
+                                        iv(1, 0) * ox + iv(1, 1) * oy + iv(1, 2));
+                    }
+                    c[q] = wgt * trans[q];
+                    cmax = std::max(cmax, c[q]);
+                }
+                if (cmax >= kWorthAdding) {
+                    for (size_t i = 0; i < np; ++i)
+                        cv::invertAffineTransform(packed_ ? maps[s] : plane_affine(maps[s], geo[i]), inv_p[i]);
+                    add_planes(&sources[s]->planes);
+                    still_open.clear();
+                    for (int q : open) {
+                        trans[q] -= c[q];
+                        if (trans[q] >= kLeft) still_open.push_back(q);
+                    }
+                    // Closed pixels keep their share of chroma blocks right: c is 0 for them from now on.
+                    for (int q : open) c[q] = 0.0f;
+                    open.swap(still_open);
+                } else {
+                    for (int q : open) c[q] = 0.0f;
                 }
             }
+            // The result: what was gathered over the weight it came with; the mask.
+            for (size_t q = 0; q < n; ++q) c[q] = 1.0f - trans[q];  // the total weight
+            for (size_t i = 0; i < np; ++i) {
+                const int ch = out[i].channels(), pw = pr[i].width;
+                const bool deep = out[i].depth() == CV_16U;
+                const float top = deep ? 65535.0f : 255.0f;
+                for (int ps : open_p[i]) {
+                    const float t = plane_weight(i, ps);
+                    if (t <= kCovered) continue;
+                    const float* ac = &acc[i][static_cast<size_t>(ps) * ch];
+                    const int px = pr[i].x + ps % pw, py = pr[i].y + ps / pw;
+                    for (int k2 = 0; k2 < ch; ++k2) {
+                        const float v = std::clamp(ac[k2] / t + 0.5f, 0.0f, top);
+                        if (deep) out[i].ptr<uint16_t>(py)[px * ch + k2] = static_cast<uint16_t>(v);
+                        else out[i].ptr<uint8_t>(py)[px * ch + k2] = static_cast<uint8_t>(v);
+                    }
+                }
+            }
+            bool empty_here = false;
+            for (int y = 0; y < th; ++y) {
+                uint8_t* mrow = mask.ptr<uint8_t>(r.y + y) + r.x;
+                uint8_t* erow = empty_mask.ptr<uint8_t>(r.y + y) + r.x;
+                for (int x = 0; x < tw; ++x) {
+                    const size_t q = static_cast<size_t>(y) * tw + x;
+                    if (c[q] <= kCovered) {
+                        mrow[x] = kMaskEmpty;
+                        erow[x] = 255;
+                        empty_here = true;
+                    } else if (a_cur[q] <= 0) {
+                        mrow[x] = kMaskFilled;
+                    }
+                }
+            }
+            if (empty_here) {
+                any_empty = true;
+                empty_rects.push_back(r);
+            }
         }
-    } else if (any_empty) {
-        for (size_t i = 0; i < np; ++i) {
-            cv::Mat em;
-            if (psize[i] == size) em = empty_mask;
-            else cv::resize(empty_mask, em, psize[i], 0, 0, cv::INTER_NEAREST);
-            out[i].setTo(geo[i].black, em);
-        }
-    }
+
+    if (any_empty) fall_back(empty_mask, empty_rects, geo, psize, cur->planes, mk, out);
     if (mask_out) *mask_out = mask;
 }
 

@@ -42,7 +42,7 @@ int clamp_corrections(const std::vector<Similarity>& views, std::vector<Similari
 RenderPlan plan_render(const AnalysisLog& log, const RenderParams& p) {
     const auto smoother = make_smoother(p.smoother, p.smoothing);
     if (!smoother) throw std::invalid_argument("unknown smoother '" + p.smoother + "' or negative smoothing");
-    if (p.border != "black" && p.border != "replicate" && p.border != "crop")
+    if (p.border != "black" && p.border != "replicate" && p.border != "crop" && p.border != "fill")
         throw std::invalid_argument("unknown border mode '" + p.border + "'");
     if (!(p.zoom == 0.0 || p.zoom >= 1.0)) throw std::invalid_argument("zoom must be 0 (auto) or >= 1");
     if (!(p.max_zoom >= 1.0)) throw std::invalid_argument("max_zoom must be >= 1");

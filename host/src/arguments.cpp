@@ -12,8 +12,8 @@ namespace aerohost {
 const char* const kUsage =
     "Usage: aerohost -f PLUGIN.so IN [-o OUT] [-p name=value]... [--log FILE]\n"
     "                [--pass 1|2|both] [--crf N] [--preset NAME] [--tracks FILE]\n"
-    "                [--tracks-coords input|stabilized] [--draw-tracks] [--stats] [--packed]\n"
-    "                [-q] [--list-params [all]] [-h]\n"
+    "                [--tracks-coords input|stabilized] [--draw-tracks] [--mask FILE] [--stats]\n"
+    "                [--packed] [-q] [--list-params [all]] [-h]\n"
     "\n"
     "Stabilizes the video IN with an aerostab plugin in two passes (1: analysis, which\n"
     "writes the plugin's log; 2: render) and writes H.264 video with IN's audio copied.\n"
@@ -44,6 +44,9 @@ const char* const kUsage =
     "  --tracks-coords input|stabilized\n"
     "                   boxes in input-frame (default) or stabilized-frame pixels\n"
     "  --draw-tracks    draw the tracks (red boxes with ids) on the output video\n"
+    "  --mask FILE      write each output frame's validity mask (its own input, filled\n"
+    "                   from other frames with -p border=fill, or empty) to FILE, the\n"
+    "                   run-length format aeroeval reads (docs/border_fill.md)\n"
     "  --stats          at the end of each pass print one line per stage to stderr:\n"
     "                   [stats] pass=P stage=NAME frames=N ms_per_frame=X.XXX\n"
     "                   host stages decode (demux+decode), convert (pixel format\n"
@@ -161,6 +164,10 @@ void parse_option(OptionReader& r, Options& o) {
         if (o.tracks.empty()) usage_error("--tracks needs a file name");
     } else if (r.is("--tracks-coords")) o.tracks_stabilized = tracks_coords_value(r.value("input or stabilized"));
     else if (r.is("--draw-tracks")) o.draw_tracks = r.flag();
+    else if (r.is("--mask")) {
+        o.mask = r.value("a mask file");
+        if (o.mask.empty()) usage_error("--mask needs a file name");
+    }
     else if (r.is("--stats")) o.stats = r.flag();
     else if (r.is("--packed")) o.packed = r.flag();
     else if (r.is("-p", "--param")) o.params.push_back(param_value(r.value("name=value")));

@@ -23,6 +23,7 @@ struct Options {
     std::string tracks;             // --tracks FILE
     bool tracks_stabilized = false; // --tracks-coords stabilized
     bool draw_tracks = false;
+    std::string mask;               // --mask FILE: the validity mask of every output frame
     bool stats = false;             // --stats
     bool packed = false;            // --packed
     bool list_params = false;

@@ -6,9 +6,13 @@
 #include "progress.hpp"
 #include "stage_stats.hpp"
 
+#include "aerostab_common/atomic_file.hpp"
+#include "aerostab_common/mask_file.hpp"
+
 #include <unistd.h>
 
 #include <cerrno>
+#include <deque>
 #include <cstdio>
 #include <cstdlib>
 #include <memory>
@@ -71,6 +75,9 @@ public:
 private:
     void encode_all(const std::string& temp);
     void render(media::Frame& f);
+    aerostab_frame output_frame(const aerostab_frame& like);
+    void emit(const aerostab_frame& out);
+    void drain();
     void finish();
     [[noreturn]] void count_differs(int64_t got) const;
     void report() const;
@@ -91,12 +98,31 @@ private:
     std::string plugin_text_;
     int64_t first_pts_ = 0, last_pts_ = 0, adjusted_ = 0;
     bool writing_ = true;  // tells which side a media::Error came from
+    // Queued render (render_push/render_pull, when the plugin has them): the
+    // output lags the input; the pts and duration of the frames pushed and not yet out.
+    bool queued_ = false;
+    std::deque<std::pair<int64_t, int64_t>> pending_;
+    int64_t emitted_ = 0;
+    aerostab_frame shape_{};  // the stream's frames (geometry, format), for render_pull's output
+    // --mask: the validity masks, into a temporary file renamed when pass 2 completes.
+    std::unique_ptr<aerostab_common::PendingFile> mask_file_;
+    std::unique_ptr<aerostab_common::MaskFileWriter> mask_;
+    std::vector<uint8_t> mask_buf_;
 };
 
 Decoded RenderPass::run(const std::string& temp, const std::string& out) {
     const aerostab_stream_info si = stream_info(reader_, expected_);
     inst_.check(inst_.api().begin_render(inst_.get(), &si), "begin_render");
     if (!pass1_here_) expected_ = log_frames(inst_, expected_);
+    const aerostab_api& api = inst_.api();
+    queued_ = AEROSTAB_API_HAS(&api, render_push) && AEROSTAB_API_HAS(&api, render_pull);
+    if (!o_.mask.empty()) {
+        if (!AEROSTAB_API_HAS(&api, render_mask)) runtime_error("the plugin has no validity masks (render_mask): --mask needs a newer plugin");
+        mask_file_.reset(new aerostab_common::PendingFile(o_.mask));
+        mask_.reset(new aerostab_common::MaskFileWriter(mask_file_->temp(), vi_.width, vi_.height));
+        if (!mask_->ok()) runtime_error("cannot write mask file '" + o_.mask + "'");
+        mask_buf_.resize(size_t(vi_.width) * size_t(vi_.height));
+    }
     progress_.reset(new Progress(!o_.quiet && isatty(2), 2, expected_));
     try {
         encode_all(temp);
@@ -108,6 +134,11 @@ Decoded RenderPass::run(const std::string& temp, const std::string& out) {
     } catch (const Failure&) {
         progress_->done(d_.frames);
         throw;
+    }
+    if (mask_) {
+        std::string why;
+        if (!mask_->close()) runtime_error("cannot write mask file '" + o_.mask + "'");
+        if (!mask_file_->commit(why)) runtime_error("cannot write mask file '" + o_.mask + "': " + why);
     }
     report();
     return d_;
@@ -132,17 +163,12 @@ void RenderPass::encode_all(const std::string& temp) {
         progress_->tick(d_.frames);
     }
     writing_ = true;
+    drain();
 }
 
-// One frame: the plugin renders it (planar: straight into the encoder's input frame), the encoder takes it.
-void RenderPass::render(media::Frame& f) {
-    const aerostab_api& api = inst_.api();
-    const int64_t n = d_.frames;
-    const int stride = vi_.width * 3;
-    if (expected_ >= 0 && n >= expected_) count_differs(n + 1);
-    if (n == 0) first_pts_ = f.pts;
-    aerostab_frame in = make_frame(f, first_pts_, vi_);
-    aerostab_frame outf = in;
+// Where the plugin renders a frame: planar, straight into the encoder's input frame; packed, into buf_.
+aerostab_frame RenderPass::output_frame(const aerostab_frame& like) {
+    aerostab_frame outf = like;
     if (planar_) {
         const media::VideoWriter::Planes p = writer_->next_planes();
         for (int i = 0; i < 3; ++i) {
@@ -150,24 +176,70 @@ void RenderPass::render(media::Frame& f) {
             outf.plane_stride[i] = p.stride[i];
         }
     } else {
-        outf.stride = stride;
+        outf.stride = vi_.width * 3;
         outf.data = buf_.data();
     }
+    return outf;
+}
+
+// One frame: the plugin renders it (or, queued, takes it and may give an earlier one back).
+void RenderPass::render(media::Frame& f) {
+    const aerostab_api& api = inst_.api();
+    const int64_t n = d_.frames;
+    if (expected_ >= 0 && n >= expected_) count_differs(n + 1);
+    if (n == 0) first_pts_ = f.pts;
+    aerostab_frame in = make_frame(f, first_pts_, vi_);
+    shape_ = in;
+    aerostab_frame outf = output_frame(in);
+    pending_.emplace_back(f.pts, f.duration);
+    d_.add(f, vi_);
     auto t0 = StageTimes::Clock::now();
-    const aerostab_status st = api.render_frame(inst_.get(), &in, &outf);
+    int32_t produced = 1;
+    const aerostab_status st =
+        queued_ ? api.render_push(inst_.get(), &in, &outf, &produced) : api.render_frame(inst_.get(), &in, &outf);
     times_.plugin += StageTimes::since(t0);
-    inst_.check(st, "render_frame (frame " + std::to_string(n) + ")");
-    int64_t pts = f.pts;
-    if (n > 0 && pts <= last_pts_) {  // damaged timestamps: the encoder needs them increasing
+    inst_.check(st, std::string(queued_ ? "render_push" : "render_frame") + " (frame " + std::to_string(n) + ")");
+    if (produced) emit(outf);
+}
+
+// After the last frame is pushed: the frames the plugin still holds.
+void RenderPass::drain() {
+    if (!queued_) return;
+    for (;;) {
+        aerostab_frame outf = output_frame(shape_);
+        int32_t produced = 0;
+        const auto t0 = StageTimes::Clock::now();
+        const aerostab_status st = inst_.api().render_pull(inst_.get(), &outf, &produced);
+        times_.plugin += StageTimes::since(t0);
+        inst_.check(st, "render_pull");
+        if (!produced) break;
+        emit(outf);
+    }
+    if (!pending_.empty())
+        runtime_error("the plugin gave back " + std::to_string(emitted_) + " of " + std::to_string(d_.frames) + " frames");
+}
+
+// A rendered frame (the oldest not yet written, frames come out in order) to the encoder, with its own pts.
+void RenderPass::emit(const aerostab_frame& out) {
+    if (pending_.empty() || out.index != emitted_)
+        runtime_error("the plugin gave back frame " + std::to_string(out.index) + " where frame " +
+                      std::to_string(emitted_) + " was due");
+    auto [pts, duration] = pending_.front();
+    pending_.pop_front();
+    if (mask_) {
+        inst_.check(inst_.api().render_mask(inst_.get(), out.index, mask_buf_.data(), vi_.width), "render_mask");
+        mask_->write(out.index, mask_buf_.data(), vi_.width);
+    }
+    if (emitted_ > 0 && pts <= last_pts_) {  // damaged timestamps: the encoder needs them increasing
         pts = last_pts_ + 1;
         ++adjusted_;
     }
-    t0 = StageTimes::Clock::now();
-    if (planar_) writer_->write_planes(pts, f.duration);
-    else writer_->write(buf_.data(), stride, pts, f.duration);
+    const auto t0 = StageTimes::Clock::now();
+    if (planar_) writer_->write_planes(pts, duration);
+    else writer_->write(buf_.data(), vi_.width * 3, pts, duration);
     times_.encode += StageTimes::since(t0);
     last_pts_ = pts;
-    d_.add(f, vi_);
+    ++emitted_;
 }
 
 // After the last frame: the counts checked, end_render, the encoder flushed and the file closed.

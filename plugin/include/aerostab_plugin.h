@@ -10,7 +10,9 @@
  *   create -> set_param... -> begin_analysis -> analyze_frame (every frame,
  *   in order) -> end_analysis (writes the log named by parameter "log")
  *   -> begin_render (reads the log) -> render_frame (any frame, by index)
- *   -> end_render -> destroy.
+ *   -> end_render -> destroy. (Or, in pass 2, render_push for every frame
+ *   in order, then render_pull until it produces nothing: the queued render
+ *   border=fill uses to fill from later frames; appended, see below.)
  * Pass 2 may run in a later process: only the log connects the passes.
  * The log also records each frame's timestamp and a fingerprint of its
  * pixels: render_frame refuses frames that do not look like the analysed
@@ -316,7 +318,40 @@ typedef struct aerostab_api {
      * comment ("# " + text), for a person reading it: how the host fed the frames.
      * Comments are never read back. ERR_STATE outside begin_analysis/end_analysis. */
     aerostab_status (*add_log_comment)(aerostab_instance *inst, const char *text);
+
+    /* Pass 2, queued (border=fill fills a frame's border from later frames too,
+     * so its output lags its input; see docs/border_fill.md). Instead of
+     * render_frame, a host pushes the frames in order (indices n, n+1, ...) with
+     * render_push; each call may render one earlier frame into `out`: then
+     * *produced is 1 and out->index and out->timestamp are set to that frame's
+     * (frames come out in order, each exactly once). After the last push,
+     * render_pull renders the frames still held, one a call, until *produced is
+     * 0. `out` is written only when *produced is 1; its pixel pointers must be
+     * valid at every call. The read-only parameter "render_delay" says how many
+     * frames the output lags (fill_window with border=fill, else 0: every push
+     * then produces its own frame). A frame whose fingerprint does not match is
+     * refused as by render_frame (ERR_WRONG_FRAME, nothing queued). Within one
+     * pass a host uses either render_frame or render_push/render_pull
+     * (ERR_STATE otherwise); with render_frame, border=fill fills from earlier
+     * frames only (those rendered before, within fill_window). */
+    aerostab_status (*render_push)(aerostab_instance *inst, const aerostab_frame *in, aerostab_frame *out,
+                                   int32_t *produced);
+    aerostab_status (*render_pull)(aerostab_instance *inst, aerostab_frame *out, int32_t *produced);
+
+    /* The validity mask of the frame rendered last (by render_frame, render_push
+     * or render_pull; `frame` must be its index, else ERR_STATE): width x height
+     * bytes, rows `stride` bytes apart, each AEROSTAB_MASK_* below: the pixel
+     * shows the frame's own input, a border filled from other frames
+     * (border=fill), or nothing of any frame (black, replicated or extrapolated
+     * paint). Cheap with border=fill (the fill makes it); other borders compute
+     * it on this call. */
+    aerostab_status (*render_mask)(aerostab_instance *inst, int64_t frame, uint8_t *mask, int32_t stride);
 } aerostab_api;
+
+/* Values of render_mask's pixels. */
+#define AEROSTAB_MASK_EMPTY 0u
+#define AEROSTAB_MASK_FILLED 1u
+#define AEROSTAB_MASK_CURRENT 2u
 
 /* set_host_flags: every aerostab_stream_info and aerostab_frame this host
  * passes has struct_size set. */

@@ -122,7 +122,13 @@ aerostab_status api_get_param(aerostab_instance* inst, const char* name, char* b
             return AEROSTAB_OK;
         }
         std::string text;
-        if (aerostab_status s = stale_check_value(inst, name, text)) return s;
+        if (std::strcmp(name, "render_delay") == 0) {
+            if (inst->state != aerostab_instance::State::Rendering)
+                return fail(inst, AEROSTAB_ERR_STATE, "render_delay comes after begin_render");
+            text = std::to_string(inst->settings.render.border == "fill" ? inst->settings.fill.window : 0);
+        }
+        if (text.empty())
+            if (aerostab_status s = stale_check_value(inst, name, text)) return s;
         if (!text.empty()) {
             if (text.size() + 1 > size) return fail(inst, AEROSTAB_ERR_BAD_VALUE, "buffer too small");
             std::memcpy(buf, text.c_str(), text.size() + 1);
@@ -167,7 +173,7 @@ const aerostab_api kApi = {
     api_param_count,      api_param_info,       api_set_param,      api_get_param,    api_begin_analysis,
     api_analyze_frame,    api_end_analysis,     api_begin_render,   api_render_frame, api_end_render,
     api_last_error,       api_get_objects,      api_supports_pixfmt, api_param_group, api_set_host_flags,
-    api_find_frame,       api_add_log_comment,
+    api_find_frame,       api_add_log_comment,  api_render_push,    api_render_pull,  api_render_mask,
 };
 
 }  // namespace aerostab::plugin

@@ -6,6 +6,7 @@
 
 #include <cstddef>
 #include <cstdint>
+#include <deque>
 #include <exception>
 #include <memory>
 #include <new>
@@ -18,6 +19,7 @@
 #include "aerostab/analyzer.hpp"
 #include "aerostab/compensator.hpp"
 #include "aerostab/moving_objects.hpp"
+#include "aerostab/neighbour_fill.hpp"
 #include "aerostab/planar.hpp"
 #include "aerostab_plugin.h"
 #include "frame_times.hpp"
@@ -54,6 +56,15 @@ struct aerostab_instance {
     bool after_done = false;
     std::vector<std::vector<ObjectRecord>> after_input, after_stabilized;
     std::unique_ptr<RenderPlan> query_plan;  // stabilized coordinates outside pass 2
+    // border=fill: the neighbour filler, made on the pass's first frame (render_frame:
+    // past frames only; render_push: both sides, the output lagging its delay).
+    std::unique_ptr<NeighbourFill> fill;
+    enum class RenderMode { None, Frame, Queued };
+    RenderMode render_mode = RenderMode::None;  // how this pass renders, from its first frame
+    int64_t push_next = 0, out_next = 0;  // queued: the next index pushed, the next one out
+    std::deque<double> queue_times;       // queued: timestamps of the frames pushed, not yet out
+    int64_t last_rendered = -1;  // index of the frame rendered last (render_mask)
+    cv::Mat last_mask;           // its validity mask (border=fill; empty for other borders)
     // Read-only parameter "stage_times": CPU milliseconds per stage of the last pass.
     StageTimes analysis_times;
     double warp_ms = 0;
@@ -151,5 +162,9 @@ aerostab_status api_set_host_flags(aerostab_instance* inst, uint32_t flags);
 aerostab_status api_find_frame(aerostab_instance* inst, double time, int64_t* index);
 aerostab_status api_add_log_comment(aerostab_instance* inst, const char* text);
 const char* api_last_error(const aerostab_instance* inst);
+aerostab_status api_render_push(aerostab_instance* inst, const aerostab_frame* in, aerostab_frame* out,
+                                int32_t* produced);
+aerostab_status api_render_pull(aerostab_instance* inst, aerostab_frame* out, int32_t* produced);
+aerostab_status api_render_mask(aerostab_instance* inst, int64_t frame, uint8_t* mask, int32_t stride);
 
 }  // namespace aerostab::plugin

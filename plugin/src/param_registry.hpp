@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "aerostab/analyzer.hpp"
+#include "aerostab/neighbour_fill.hpp"
 #include "aerostab/render_plan.hpp"
 #include "aerostab_plugin.h"
 
@@ -20,6 +21,7 @@ namespace aerostab::plugin {
 struct Settings {
     AnalysisParams analysis;  // pass 1 (analysis.detect_objects follows `detect`)
     RenderParams render;      // pass 2
+    FillParams fill;          // pass 2 with border=fill
     std::string log;          // the log path
     std::string detect = "integrated";  // none | integrated | after
     std::string detect_registration = "identity";

@@ -346,6 +346,7 @@ static const aerostab_api g_api = {
     fake_supports_pixfmt,
     NULL, /* param_group: hosts list every parameter in one table */
     NULL, NULL, NULL, /* set_host_flags, find_frame, add_log_comment: not faked (optional members) */
+    NULL, NULL, NULL, /* render_push, render_pull, render_mask: the host falls back to render_frame */
 };
 
 __attribute__((visibility("default"))) const aerostab_api *aerostab_get_api(uint32_t host_abi_version) {

@@ -222,8 +222,11 @@ public:
                              const std::string& registration);
     ~StabilizedObjectDetector();
     // frame: 8-bit 1/3 (BGR)/4 (RGBA) channels of frame_size. A frame that is
-    // not the one after the previous restarts the chains (a cut).
-    void push(const cv::Mat& frame, int64_t index);
+    // not the one after the previous restarts the chains (a cut). valid
+    // (optional, CV_8U of frame_size): only keypoints on its non-zero pixels
+    // count, e.g. the frame's own picture and not a border filled from other
+    // frames (border=fill), so such a border never raises a detection.
+    void push(const cv::Mat& frame, int64_t index, const cv::Mat& valid = cv::Mat());
     // Confirmed tracks of the last pushed frame, in frame pixels (edge convention).
     std::vector<std::pair<int, cv::Rect2d>> current() const;
     // Ends tracking; tracks in frame pixels.

@@ -34,7 +34,7 @@ constexpr uint8_t kMaskEmpty = 0, kMaskFilled = 1, kMaskCurrent = 2;
 struct FillParams {
     int window = 10;                      // frames before and after the current one that may fill it
     std::string fallback = "extrapolate"; // what no frame covers: extrapolate | replicate | black
-    int feather = 12;                     // px: width of the soft seam at a source's edge
+    int feather = 3;                      // px: width of the soft seam at a source's edge
     double object_margin = 8.0;           // px: moving-object boxes grow by this before they are left out
 };
 
@@ -81,6 +81,14 @@ private:
     const Held* find(int64_t k) const;
     cv::Mat weight_of(const FillFrame& f, bool with_objects) const;
     cv::Matx23d map(int64_t from, int64_t to) const;  // frame `from` pixels -> output of `to`
+    // How a source frame covers output rectangle r (inv: output -> source
+    // pixels), from its corners: not at all, with full weight everywhere, or partly.
+    enum class Cover { None, Full, Partial };
+    Cover cover(const cv::Matx23d& inv, const cv::Rect& r, const FillFrame& f) const;
+    // Paints the empty pixels (inside `rects`, luma pixels) by the fallback mode.
+    void fall_back(const cv::Mat& empty, const std::vector<cv::Rect>& rects, const std::vector<PlaneGeometry>& geo,
+                   const std::vector<cv::Size>& psize, const std::vector<cv::Mat>& current, const cv::Matx23d& mk,
+                   std::vector<cv::Mat>& out) const;
 
     FillParams params_;
     std::vector<FillFrame> frames_;
