@@ -20,6 +20,7 @@ add_library(aerostab_eval STATIC
   src/mover_looks.cpp
   src/movers.cpp
   src/path_csv.cpp
+  src/photometric_validity.cpp
   src/picture_mask.cpp
   src/psnr.cpp
   src/rng.cpp

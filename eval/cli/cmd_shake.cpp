@@ -4,13 +4,18 @@
 #include "json.hpp"
 #include "parallel.hpp"
 #include "video_io.hpp"
+#include "synth_io.hpp"
 #include "view_path_measure.hpp"
 
 #include "aeroeval/frame_motion.hpp"
 #include "aeroeval/lowpass.hpp"
 #include "aeroeval/path_csv.hpp"
 #include "aeroeval/shake.hpp"
+#include "aeroeval/photometric_validity.hpp"
 #include "aeroeval/still_registration.hpp"
+#include "aeroeval/synth.hpp"
+
+#include "aerostab_common/mask_file.hpp"
 
 #include <opencv2/core/utility.hpp>
 #include <opencv2/imgproc.hpp>
@@ -20,6 +25,7 @@
 #include <cstdio>
 #include <fstream>
 #include <optional>
+#include <sstream>
 
 namespace aeroeval::cli {
 
@@ -54,6 +60,19 @@ const char* const kShakeUsage =
     "                       resolution; frame-to-frame default 0 = full size)\n"
     "  --no-refine          still mode: skip the LK photometric refinement\n"
     "  --min-registered F   still mode: fail (exit 3) below this fraction of frames registered (default 0.5)\n"
+    "  --validity           still mode: also the photometric validity, the share of each\n"
+    "                       frame's pixels that agree with the world still rendered through\n"
+    "                       the frame's registration (grey levels after a 1 px Gaussian blur\n"
+    "                       within --tolerance, default 8): picture, whatever made it (a\n"
+    "                       correct border fill counts, black, smeared or ghosted ones do not)\n"
+    "  --mask FILE          with --validity: aerohost --mask's validity masks of VIDEO; adds\n"
+    "                       the shares of own-frame, filled and empty pixels and the\n"
+    "                       validity of each kind\n"
+    "  --tolerance T        --validity's tolerance in grey levels (default 8)\n"
+    "  --synth \"OPTIONS\"    with --validity: the aeroeval synth options VIDEO's original was\n"
+    "                       made with (e.g. \"--scene hover --frames 240\"): the truth then shows\n"
+    "                       the clip's moving and parked objects where they are in each frame\n"
+    "                       (without it they are not in the still, so they count as invalid)\n"
     "  --threads N          worker threads (default: all cores)\n"
     "  --quiet              no human-readable summary\n";
 
@@ -91,6 +110,16 @@ struct ShakeRun {
     std::vector<PerFrameExtra> extra;
     std::vector<std::string> warnings;  // the decoder's
     double setup_s = 0, total_s = 0;
+};
+
+// --validity (and --mask): the photometric validity and, with the masks, what each kind of pixel scores.
+struct ValidityRun {
+    bool done = false;
+    int frames = 0;           // registered frames compared
+    double valid = 0, valid_min = 1;  // share of valid pixels: mean over the frames, the worst frame
+    bool masks = false;
+    double share[3] = {0, 0, 0};   // empty, filled, own frame: mean share of the pixels
+    double kind_valid[3] = {-1, -1, -1};  // share of the pixels of each kind that are valid (-1: none)
 };
 
 // The comparison with a synth path CSV (--truth).
@@ -194,6 +223,97 @@ bool measure(const Args& a, ShakeRequest& q, ShakeRun& run) {
     return true;
 }
 
+ValidityRun measureValidity(const Args& a, const ShakeRequest& q, const ShakeRun& run) {
+    ValidityRun v;
+    if (!a.flag("--validity")) return v;
+    PhotometricOptions po;
+    po.tolerance = a.num("--tolerance", po.tolerance);
+    if (!(po.tolerance >= 0 && po.tolerance <= 255)) throw UsageError("--tolerance must be 0..255");
+    std::vector<Mat3> registered;
+    for (const auto& h : run.path)
+        if (h) registered.push_back(*h);
+    if (registered.empty()) return v;
+    const cv::Mat still = readStill(*q.image);
+    Renderer renderer(still, minScale(registered));
+    if (auto sa = a.get("--synth")) {
+        // The clip's own scene: its moving and parked objects, where they are in each frame.
+        std::vector<std::string> tokens;
+        std::istringstream in(*sa);
+        for (std::string t; in >> t;) tokens.push_back(t);
+        SynthConfig cfg;
+        MoverConfig mc;
+        parseSynthConfig(synthArgs(tokens), cfg, mc);
+        if (mc.any()) {
+            SynthPath path;
+            try {
+                path = planPath(cfg, still.size());
+            } catch (const std::invalid_argument& e) {
+                throw UsageError(std::string("--synth: ") + e.what());
+            }
+            renderer.addLayer(std::make_shared<ObjectLayer>(planObjects(mc, path, cfg.seed)));
+        }
+    }
+    std::unique_ptr<aerostab_common::MaskFileReader> masks;
+    if (auto m = a.get("--mask")) {
+        masks.reset(new aerostab_common::MaskFileReader(*m));
+        if (!masks->error().empty()) throw InputError(masks->error());
+        if (masks->width() != run.size.width || masks->height() != run.size.height)
+            throw InputError("mask file '" + *m + "' is " + std::to_string(masks->width()) + "x" +
+                             std::to_string(masks->height()) + ", the video " + std::to_string(run.size.width) + "x" +
+                             std::to_string(run.size.height));
+        v.masks = true;
+    }
+    VideoSource src(q.video);
+    double kind_n[3] = {0, 0, 0}, kind_ok[3] = {0, 0, 0};
+    constexpr int kBatch = 16;
+    for (int k0 = 0; k0 < run.n; k0 += kBatch) {
+        const int n = std::min(kBatch, run.n - k0);
+        std::vector<cv::Mat> frames(n), mask(n), valid(n);
+        for (int i = 0; i < n; ++i) {
+            if (!src.next(frames[i])) throw InputError("'" + q.video + "' gave fewer frames the second time");
+            if (!masks) continue;
+            int64_t index = -1;
+            std::vector<uint8_t> m;
+            if (!masks->next(index, m))
+                throw InputError(masks->error().empty() ? "the mask file has fewer frames than the video" : masks->error());
+            if (index != k0 + i)
+                throw InputError("the mask file's frame " + std::to_string(index) + " comes where frame " +
+                                 std::to_string(k0 + i) + " is due");
+            mask[i] = cv::Mat(run.size, CV_8U, m.data()).clone();
+        }
+        parallelFor(n, q.threads, [&](int i) {
+            const auto& h = run.path[size_t(k0 + i)];
+            if (!h) return;
+            const cv::Mat truth = renderer.render(*h, run.size, k0 + i, 0.0, 0);
+            valid[i] = photometricValidMask(frames[i], truth, po);
+        });
+        for (int i = 0; i < n; ++i) {
+            if (valid[i].empty()) continue;
+            const double share = double(cv::countNonZero(valid[i])) / double(valid[i].total());
+            v.valid += share;
+            v.valid_min = std::min(v.valid_min, share);
+            ++v.frames;
+            if (!masks) continue;
+            for (int kind = 0; kind < 3; ++kind) {
+                const cv::Mat is = mask[i] == kind;
+                const double cnt = cv::countNonZero(is);
+                v.share[kind] += cnt / double(is.total());
+                kind_n[kind] += cnt;
+                kind_ok[kind] += cv::countNonZero(is & valid[i]);
+            }
+        }
+    }
+    if (v.frames > 0) {
+        v.valid /= v.frames;
+        for (int kind = 0; kind < 3; ++kind) {
+            v.share[kind] /= v.frames;
+            if (kind_n[kind] > 0) v.kind_valid[kind] = kind_ok[kind] / kind_n[kind];
+        }
+    }
+    v.done = true;
+    return v;
+}
+
 TruthComparison compareWithTruth(const PathRecord& truth, const ShakeRequest& q, ShakeRun& run) {
     TruthComparison tc;
     const int n = run.n;
@@ -247,7 +367,7 @@ void writeCsv(const std::string& path, const ShakeRun& run) {
 }
 
 void writeShakeJson(const std::string& path, const ShakeRequest& q, const ShakeRun& run, const TruthComparison& tc,
-                    int refined, int guided) {
+                    const ValidityRun& v, int refined, int guided) {
     const ShakeSummary& s = run.s;
     JsonObject j;
     j.add("mode", q.still_mode ? "still" : "frame-to-frame").add("video", q.video);
@@ -263,12 +383,19 @@ void writeShakeJson(const std::string& path, const ShakeRequest& q, const ShakeR
         j.add("truth_corner_err_mean_px", tc.err_mean).add("truth_corner_err_max_px", tc.err_max);
         j.add("truth_shake_px", tc.shake).add("truth_corner_rms_px", tc.corner_rms);
     }
+    if (v.done) {
+        j.add("photometric_valid", v.valid, 6).add("photometric_valid_min", v.valid_min, 6).add("validity_frames", v.frames);
+        if (v.masks) {
+            j.add("mask_own", v.share[2], 6).add("mask_filled", v.share[1], 6).add("mask_empty", v.share[0], 6);
+            j.add("own_valid", v.kind_valid[2], 6).add("filled_valid", v.kind_valid[1], 6).add("empty_valid", v.kind_valid[0], 6);
+        }
+    }
     j.add("seconds", run.total_s, 4);
     writeJson(j, path);
 }
 
-void printSummary(FILE* human, const ShakeRequest& q, const ShakeRun& run, const TruthComparison& tc, int refined,
-                  int guided) {
+void printSummary(FILE* human, const ShakeRequest& q, const ShakeRun& run, const TruthComparison& tc,
+                  const ValidityRun& v, int refined, int guided) {
     const ShakeSummary& s = run.s;
     const bool still_mode = q.still_mode;
     std::fprintf(human, "aeroeval shake: mode = %s\n",
@@ -294,6 +421,14 @@ void printSummary(FILE* human, const ShakeRequest& q, const ShakeRun& run, const
                             "true-path shake %.3f px (corners %.3f)\n",
                      still_mode ? "registration" : "pair-motion", tc.err_mean, tc.err_max, tc.shake, tc.corner_rms);
     }
+    if (v.done) {
+        std::fprintf(human, "photometric validity: %.4f of the pixels agree with the still (worst frame %.4f; %d frames)\n",
+                     v.valid, v.valid_min, v.frames);
+        if (v.masks)
+            std::fprintf(human,
+                         "masks: own frame %.4f (valid %.4f), filled %.4f (valid %.4f), empty %.4f (valid %.4f)\n",
+                         v.share[2], v.kind_valid[2], v.share[1], v.kind_valid[1], v.share[0], v.kind_valid[0]);
+    }
     std::fprintf(human, "time: %.1f s (%.1f frames/s, %d threads; setup %.2f s)\n", run.total_s,
                  run.total_s > 0 ? run.n / run.total_s : 0.0, q.threads, run.setup_s);
     for (const std::string& w : run.warnings) std::fprintf(stderr, "aeroeval shake: decoder warning: %s\n", w.c_str());
@@ -304,23 +439,27 @@ void printSummary(FILE* human, const ShakeRequest& q, const ShakeRun& run, const
 int runShake(const std::vector<std::string>& argv) {
     const Args a(argv,
                  {"--image", "--window", "--filter", "--csv", "--json", "--truth", "--max-side", "--threads",
-                  "--min-registered"},
-                 {"--quiet", "--no-refine"});
+                  "--min-registered", "--mask", "--tolerance", "--synth"},
+                 {"--quiet", "--no-refine", "--validity"});
     ShakeRequest q = parseRequest(a);
     const bool json_stdout = q.json_path && *q.json_path == "-";
     FILE* human = json_stdout ? stderr : stdout;
     const std::optional<PathRecord> truth = readTruth(a);
+    if (!a.flag("--validity") && (a.get("--mask") || a.get("--tolerance") || a.get("--synth")))
+        throw UsageError("--mask, --tolerance and --synth go with --validity");
+    if (a.flag("--validity") && !q.still_mode) throw UsageError("--validity needs --image (the world still)");
     ShakeRun run;
     if (!measure(a, q, run)) return 3;
     const TruthComparison tc = truth ? compareWithTruth(*truth, q, run) : TruthComparison();
+    const ValidityRun validity = measureValidity(a, q, run);
     if (auto c = a.get("--csv")) writeCsv(*c, run);
     int refined = 0, guided = 0;
     for (const auto& e : run.extra) {
         refined += e.refined;
         guided += e.guided;
     }
-    if (q.json_path) writeShakeJson(*q.json_path, q, run, tc, refined, guided);
-    if (!a.flag("--quiet")) printSummary(human, q, run, tc, refined, guided);
+    if (q.json_path) writeShakeJson(*q.json_path, q, run, tc, validity, refined, guided);
+    if (!a.flag("--quiet")) printSummary(human, q, run, tc, validity, refined, guided);
     return 0;
 }
 

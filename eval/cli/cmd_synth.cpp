@@ -236,15 +236,24 @@ void printSummary(const Args& a, const std::string& image, const std::string& ou
 
 }  // namespace
 
+Args synthArgs(const std::vector<std::string>& argv) {
+    return Args(argv,
+                {"--image", "-o", "--output", "--path-out", "--size", "--frames", "--fps", "--seed", "--shake",
+                 "--rot-shake", "--zoom-shake", "--pan", "--rot", "--zoom", "--noise", "--crf", "--preset",
+                 "--vehicles", "--people", "--parked", "--large", "--gt-out", "--parked-out", "--scene"},
+                {"--intended-only", "--quiet"});
+}
+
+void parseSynthConfig(const Args& a, SynthConfig& cfg, MoverConfig& mc) {
+    int crf = 20;
+    parseConfig(a, cfg, mc, crf);
+}
+
 int runSynth(const std::vector<std::string>& argv) {
     // Scenes with depth have their own renderer and options.
     for (size_t i = 0; i + 1 < argv.size(); ++i)
         if (argv[i] == "--scene" && isScene3DName(argv[i + 1])) return runSynth3D(argv);
-    const Args a(argv,
-                 {"--image", "-o", "--output", "--path-out", "--size", "--frames", "--fps", "--seed", "--shake",
-                  "--rot-shake", "--zoom-shake", "--pan", "--rot", "--zoom", "--noise", "--crf", "--preset",
-                  "--vehicles", "--people", "--parked", "--large", "--gt-out", "--parked-out", "--scene"},
-                 {"--intended-only", "--quiet"});
+    const Args a = synthArgs(argv);
     const SynthFiles files = parseSynthFiles(a);
     const std::optional<std::string> image = files.image, out = files.out;
 

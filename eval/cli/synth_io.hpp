@@ -8,6 +8,7 @@
 #include "aeroeval/camera.hpp"
 #include "aeroeval/mot.hpp"
 #include "aeroeval/movers.hpp"
+#include "aeroeval/synth.hpp"
 
 #include <opencv2/core.hpp>
 
@@ -31,6 +32,11 @@ void parseClipShape(const Args& a, cv::Size& size, int& frames, double& fps, uin
 void parseMoverCounts(const Args& a, MoverConfig& m);
 // --crf (0..51, default 20), after checking the clip's frame count and rate.
 int parseCrf(const Args& a, int frames, double fps);
+
+// The planar synth's command line (cmd_synth.cpp): its options, and the clip
+// they describe (--scene first, the explicit options over it); throws UsageError.
+Args synthArgs(const std::vector<std::string>& argv);
+void parseSynthConfig(const Args& a, SynthConfig& cfg, MoverConfig& mc);
 
 // A MOT ground-truth row of frame k (0-based) for a box in cv::Rect
 // convention (MOT's left/top are 1-based).
