@@ -30,8 +30,8 @@ FilmedWorld make_world(size_t n, double amplitude) {
 std::vector<FillFrame> frames_of(const FilmedWorld& w) {
     std::vector<FillFrame> f(w.views.size());
     for (size_t k = 0; k < f.size(); ++k) {
-        f[k].view = w.views[k];
-        f[k].correction = w.views[k];  // intended path: held at frame 0's view
+        f[k].view = Similarity::from_params(1.0, w.views[k].angle, w.views[k].tx, w.views[k].ty);
+        f[k].correction = f[k].view;  // intended path: held at frame 0's view
     }
     return f;
 }
@@ -91,7 +91,7 @@ TEST(NeighbourFill, MaskSaysWhatEachPixelIs) {
     const Rendered r = render(w, frames_of(w), p, true, k, w.world);
     // Where frame k covers the output, independently: a white frame through its correction.
     cv::Mat cover;
-    cv::warpAffine(cv::Mat(w.frame, CV_8U, cv::Scalar(255)), cover, w.views[k].to_pixel_affine(w.frame.width, w.frame.height),
+    cv::warpAffine(cv::Mat(w.frame, CV_8U, cv::Scalar(255)), cover, frames_of(w)[k].correction.to_pixel_affine(w.frame.width, w.frame.height),
                    w.frame, cv::INTER_NEAREST, cv::BORDER_CONSTANT, cv::Scalar(0));
     cv::Mat inner, outer;  // one pixel away from the edge either side
     cv::erode(cover, inner, cv::Mat());
@@ -147,7 +147,7 @@ TEST(NeighbourFill, LeavesMovingObjectsOutOfTheBorder) {
         cv::rectangle(world, cv::Rect(car), magenta, cv::FILLED);
         filmed[j] = w.film(world, j);
         // The box in frame j's pixels: the world box through frame j's inverse view.
-        const cv::Matx23d a = w.views[j].inverse().to_pixel_affine(w.frame.width, w.frame.height);
+        const cv::Matx23d a = frames[j].view.inverse().to_pixel_affine(w.frame.width, w.frame.height);
         double x0 = 1e9, y0 = 1e9, x1 = -1e9, y1 = -1e9;
         for (const cv::Point2d c : {car.tl(), car.br(), cv::Point2d(car.x, car.y + car.height),
                                     cv::Point2d(car.x + car.width, car.y)}) {

@@ -3,7 +3,9 @@
 // time order): the shared analysis must write the same log as one instance fed
 // in order, however late one thread brings its frame. The real filter
 // (<build>/frei0r-1/aerostab.so) is loaded and called as a host calls it, so
-// the schedule is exact rather than left to a loaded machine.
+// the schedule is exact rather than left to a loaded machine. With the same
+// clip and log: pass 2 with the `fill` parameter (border=fill), which a frei0r
+// filter can only do from earlier frames (it cannot hold frames back).
 #include <dlfcn.h>
 
 #include <gtest/gtest.h>
@@ -127,6 +129,9 @@ std::string notes(const std::string& log) {
     return out;
 }
 
+// The clip every test here uses (the fixture makes it once).
+const std::vector<std::vector<uint32_t>>& frames_of_clip();
+
 class Frei0rReorder : public ::testing::Test {
 protected:
     // The clip and the reference log (one instance, frames in order), made once.
@@ -146,6 +151,10 @@ protected:
         ASSERT_NE(single_.find("\nframes " + std::to_string(kFrames) + "\n"), std::string::npos) << single_;
     }
 
+public:
+    static const std::vector<std::vector<uint32_t>>& clip() { return frames_; }
+
+protected:
     static constexpr int kFrames = 100;
     static inline fs::path dir_;
     static inline std::vector<std::vector<uint32_t>> frames_;
@@ -155,6 +164,8 @@ protected:
 
 // Three workers take frames round-robin; worker 0 stalls on frame 9 while the
 // other two run on to frame 40 (31 frames ahead), then everyone goes on.
+const std::vector<std::vector<uint32_t>>& frames_of_clip() { return Frei0rReorder::clip(); }
+
 TEST_F(Frei0rReorder, SlowThreadGivesTheSameLog) {
     std::vector<std::pair<int, int>> order;
     for (int i = 0; i < 9; ++i) order.emplace_back(i % 3, i);
@@ -224,6 +235,46 @@ TEST_F(Frei0rReorder, IdleInstanceHoldsUpNothingForever) {
     EXPECT_NE(notes(multi).find("frames 100 instances 3 repeats 0 late 0"), std::string::npos) << notes(multi);
     EXPECT_EQ(most_held(multi), 65) << "held up to the cap of 64 frames, never more";
     EXPECT_EQ(body(multi), body(single_));
+}
+
+// Pass 2 over the clip in order, border black (0.5) at zoom 1 or fill: the
+// count of black pixels (all channels below 8) of each output frame.
+std::vector<int> black_pixels(const Frei0r& f, const std::string& log, bool fill) {
+    EXPECT_EQ(f.init(), 1);
+    f0r_instance_t in = f.construct(kW, kH);
+    double analyze = 0.0, border = 0.5, zoom = 0.0, on = fill ? 1.0 : 0.0;
+    const char* path = log.c_str();
+    f.set_param(in, &analyze, 0);
+    f.set_param(in, const_cast<char**>(&path), 1);
+    f.set_param(in, &border, 3);
+    f.set_param(in, &zoom, 4);
+    f.set_param(in, &on, 8);  // fill
+    std::vector<int> black;
+    std::vector<uint32_t> out(static_cast<size_t>(kW) * kH);
+    for (int i = 0; i < int(frames_of_clip().size()); ++i) {
+        f.update(in, i / 30.0, frames_of_clip()[static_cast<size_t>(i)].data(), out.data());
+        black.push_back(int(std::count_if(out.begin(), out.end(), [](uint32_t p) {
+            return (p & 0xf8) == 0 && ((p >> 8) & 0xf8) == 0 && ((p >> 16) & 0xf8) == 0;
+        })));
+    }
+    f.destruct(in);
+    f.deinit();
+    return black;
+}
+
+TEST_F(Frei0rReorder, PassTwoFillUsesEarlierFrames) {
+    const std::string log = (dir_ / "single.log").string();
+    const std::vector<int> black = black_pixels(f_, log, false), filled = black_pixels(f_, log, true);
+    ASSERT_EQ(black.size(), size_t(kFrames));
+    ASSERT_EQ(filled.size(), size_t(kFrames));
+    int black_later = 0, filled_later = 0;
+    for (int i = 10; i < kFrames; ++i) black_later += black[size_t(i)], filled_later += filled[size_t(i)];
+    std::printf("[ figures  ] black pixels of frames 10..99: %d with border black, %d with fill\n", black_later,
+                filled_later);
+    ASSERT_GT(black_later, 2000) << "the clip must leave borders at zoom 1";
+    EXPECT_LT(filled_later, black_later / 20) << "the earlier frames fill the borders";
+    // Frame 0 has no earlier frame: its border is the fallback (extrapolated), not black either.
+    EXPECT_LE(filled[0], black[0]);
 }
 
 }  // namespace

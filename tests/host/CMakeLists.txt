@@ -26,7 +26,7 @@ foreach(_t aerohost_fake_plugin aerohost_fake_plugin_abi99 aerohost_fake_plugin_
 endforeach()
 
 add_executable(test_aerohost test_aerohost.cpp)
-target_link_libraries(test_aerohost PRIVATE aerostab_media GTest::gtest_main)
+target_link_libraries(test_aerohost PRIVATE aerostab_media aerostab_common GTest::gtest_main)
 add_dependencies(test_aerohost aerohost aerohost_fake_plugin aerohost_fake_plugin_abi99 aerohost_fake_plugin_null)
 target_compile_definitions(test_aerohost PRIVATE
   AEROHOST_BIN="$<TARGET_FILE:aerohost>"

@@ -8,6 +8,8 @@
 
 #include <gtest/gtest.h>
 
+#include "aerostab_common/mask_file.hpp"
+
 #include "aerostab_media/media.hpp"
 
 #include <fcntl.h>
@@ -795,6 +797,40 @@ TEST_F(Host, RealPluginRunsBothPasses) {
     check_passthrough(in, out, true);  // frames, size, timestamps, audio (the pixels are the plugin's)
     EXPECT_TRUE(fs::exists(out + ".log"));
     expect_failure(host({in, "-o", path("x.mp4"), "-p", "bogus=1"}, REAL_PLUGIN), 2, "-p bogus=1", {"real.mp4", "real.mp4.log"});
+#endif
+}
+
+// border=fill holds frames back (the queued render_push/render_pull): every frame
+// still comes out, with its own timestamp (variable frame rate too) and the audio,
+// and --mask writes one validity mask per frame.
+TEST_F(Host, RealPluginBorderFillKeepsEveryFrameTimestampAndAudio) {
+#ifndef REAL_PLUGIN
+    GTEST_SKIP() << "aerostab_plugin is not part of this build";
+#else
+    for (const bool vfr : {false, true}) {
+        const std::string in = vfr ? vfr_clip() : basic_clip(), out = path(vfr ? "fill-vfr.mp4" : "fill.mp4");
+        const std::string mask = out + ".mask";
+        Result r = host({in, "-o", out, "--preset", "ultrafast", "-p", "border=fill", "-p", "zoom=1", "-p",
+                         "detect=none", "--mask", mask},
+                        REAL_PLUGIN);
+        ASSERT_EQ(r.code, 0) << describe(r);
+        check_passthrough(in, out, !vfr);  // frame count, timestamps, audio
+        aerostab_common::MaskFileReader masks(mask);
+        ASSERT_EQ(masks.error(), "");
+        EXPECT_EQ(masks.width(), 320);
+        int64_t index = -1, n = 0;
+        std::vector<uint8_t> m;
+        while (masks.next(index, m)) {
+            EXPECT_EQ(index, n++);
+            EXPECT_EQ(m.size(), 320u * 240u);
+            EXPECT_EQ(std::count_if(m.begin(), m.end(), [](uint8_t v) { return v > 2; }), 0);
+        }
+        EXPECT_EQ(masks.error(), "");
+        EXPECT_EQ(n, int64_t(decode(in).pts.size()));
+    }
+    expect_failure(host({basic_clip(), "-o", path("x.mp4"), "-p", "fill_fallback=mirror"}, REAL_PLUGIN), 2,
+                   "fill_fallback",
+                   {"fill.mp4", "fill.mp4.log", "fill.mp4.mask", "fill-vfr.mp4", "fill-vfr.mp4.log", "fill-vfr.mp4.mask"});
 #endif
 }
 

@@ -20,6 +20,9 @@ const f0r_param_info_t kParamInfo[kParamCount] = {
     {"max_zoom", F0R_PARAM_DOUBLE, "largest automatic zoom: 1 + value (default 0.1 = 1.1)"},
     {"smoother", F0R_PARAM_DOUBLE, "path smoother: 0 gaussian, 0.5 median, 1 median+gaussian"},
     {"draw_tracks", F0R_PARAM_BOOL, "pass 2: draw the tracked moving objects (red boxes and ids) on the output"},
+    {"fill", F0R_PARAM_BOOL,
+     "pass 2: fill uncovered borders from the earlier frames (border=fill; a frei0r filter cannot wait for later "
+     "ones); overrides border; with zoom 0 the zoom is 1"},
 };
 
 namespace {
@@ -41,6 +44,7 @@ double* double_setting(Settings& s, int index) {
         case kMaxZoom: return &s.max_zoom;
         case kSmoother: return &s.smoother;
         case kDrawTracks: return &s.draw_tracks;
+        case kFill: return &s.fill;
         default: return nullptr;
     }
 }
@@ -57,7 +61,7 @@ AbiParams to_abi(const Settings& s) {
     const double zoom = clamp01(s.zoom);
     return {
         {"smoothing", std::to_string(std::lround(clamp01(s.smoothing) * 100.0))},
-        {"border", choice3(s.border, "crop", "black", "replicate")},
+        {"border", s.fill >= 0.5 ? "fill" : choice3(s.border, "crop", "black", "replicate")},
         {"zoom", zoom > 0.0 ? num_text(1.0 + zoom) : std::string("0")},
         {"max_zoom", num_text(1.0 + clamp01(s.max_zoom))},
         {"smoother", choice3(s.smoother, "gaussian", "median", "median+gaussian")},
@@ -91,7 +95,7 @@ void get_setting(const Settings& s, f0r_param_t param, int index, std::string& f
     }
     const double* v = double_setting(const_cast<Settings&>(s), index);
     if (!v) return;
-    const bool is_bool = index == kAnalyze || index == kDrawTracks;
+    const bool is_bool = index == kAnalyze || index == kDrawTracks || index == kFill;
     *static_cast<double*>(param) = is_bool ? (*v >= 0.5 ? 1.0 : 0.0) : *v;
 }
 

@@ -13,7 +13,7 @@ extern "C" {
 
 namespace aerostab::frei0r {
 
-enum ParamIndex { kAnalyze, kFilename, kSmoothing, kBorder, kZoom, kMaxZoom, kSmoother, kDrawTracks, kParamCount };
+enum ParamIndex { kAnalyze, kFilename, kSmoothing, kBorder, kZoom, kMaxZoom, kSmoother, kDrawTracks, kFill, kParamCount };
 
 extern const f0r_param_info_t kParamInfo[kParamCount];
 
@@ -22,6 +22,7 @@ struct Settings {
     std::string filename;
     double smoothing = 0.15, border = 0.0, zoom = 0.0, max_zoom = 0.1, smoother = 0.0;
     double draw_tracks = 0.0;  // frei0r bool
+    double fill = 0.0;         // frei0r bool: border=fill (from earlier frames), over `border`
     bool analyzing() const { return analyze >= 0.5; }
 };
 
