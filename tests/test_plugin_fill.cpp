@@ -271,3 +271,39 @@ TEST(PluginFill, BadSettingsAreClearErrors) {
     uint8_t m[4];
     EXPECT_EQ(s.api->render_mask(s.inst, 0, m, 4), AEROSTAB_ERR_STATE);
 }
+
+TEST(PluginFill, DetectionAfterIgnoresTheFilledBorder) {
+    // Nothing moves in the clip: whatever detect=after finds would come from
+    // the border (the seams of the fill, or an edge moving with the correction).
+    const aerostab_api* api = load();
+    ASSERT_NE(api, nullptr);
+    Session s;
+    ASSERT_EQ(s.set("detect", "after"), AEROSTAB_OK);
+    begin_render(s, "fill");
+    cv::Mat out(H, W, CV_8UC3);
+    const auto take = [&](int32_t produced, const aerostab_frame& o) {
+        if (produced) {
+            EXPECT_GT(cv::countNonZero(mask_of(s, o.index) == AEROSTAB_MASK_CURRENT), 0);
+        }
+    };
+    for (int k = 0; k < N; ++k) {
+        const aerostab_frame in = abi_frame(frame(k), k);
+        aerostab_frame o = abi_frame(out, -1);
+        int32_t produced = 0;
+        ASSERT_EQ(api->render_push(s.inst, &in, &o, &produced), AEROSTAB_OK) << s.error();
+        take(produced, o);
+    }
+    for (int32_t produced = 1; produced;) {
+        aerostab_frame o = abi_frame(out, -1);
+        ASSERT_EQ(api->render_pull(s.inst, &o, &produced), AEROSTAB_OK) << s.error();
+        take(produced, o);
+    }
+    size_t total = 0;
+    for (int k = 0; k < N; ++k) {
+        size_t count = 0;
+        ASSERT_EQ(api->get_objects(s.inst, k, AEROSTAB_COORDS_STABILIZED, nullptr, 0, &count), AEROSTAB_OK) << s.error();
+        total += count;
+    }
+    EXPECT_EQ(total, 0u);
+    EXPECT_EQ(api->end_render(s.inst), AEROSTAB_OK);
+}

@@ -14,6 +14,7 @@ add_executable(eval_tests
   test_detection.cpp
   test_metrics.cpp
   test_world3d.cpp
+  test_photometric_validity.cpp
 )
 # aerostab_core: the Hungarian assignment and box IoU that the scores use.
 target_link_libraries(eval_tests PRIVATE aerostab_eval aerostab_core opencv_imgcodecs GTest::gtest_main)
