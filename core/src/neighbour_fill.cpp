@@ -335,9 +335,8 @@ void NeighbourFill::render(int64_t k, std::vector<cv::Mat>& out, cv::Mat* mask_o
                     }
                 return cnt ? sum / cnt : 0.0f;
             };
-            // Adds c to every plane's open samples: `src` sampled (inv_p: output -> source plane
-            // pixels), or, for the current frame (src null), out itself.
-            const auto add_planes = [&](const std::vector<cv::Mat>* src) {
+            // Adds c to every plane's open samples of `src`, sampled through inv_p (output -> source plane pixels).
+            const auto add_planes = [&](const std::vector<cv::Mat>& src) {
                 for (size_t i = 0; i < np; ++i) {
                     const int ch = out[i].channels(), pw = pr[i].width;
                     const bool deep = out[i].depth() == CV_16U;
@@ -347,25 +346,21 @@ void NeighbourFill::render(int64_t k, std::vector<cv::Mat>& out, cv::Mat* mask_o
                         if (cw <= 0) continue;
                         float* ac = &acc[i][static_cast<size_t>(ps) * ch];
                         const int px = pr[i].x + ps % pw, py = pr[i].y + ps / pw;
-                        if (!src) {
-                            if (deep) {
-                                const uint16_t* q = out[i].ptr<uint16_t>(py) + px * ch;
-                                for (int k2 = 0; k2 < ch; ++k2) ac[k2] += cw * q[k2];
-                            } else {
-                                const uint8_t* q = out[i].ptr<uint8_t>(py) + px * ch;
-                                for (int k2 = 0; k2 < ch; ++k2) ac[k2] += cw * q[k2];
-                            }
-                            continue;
-                        }
                         const double u = iv(0, 0) * px + iv(0, 1) * py + iv(0, 2);
                         const double v = iv(1, 0) * px + iv(1, 1) * py + iv(1, 2);
-                        if (deep) add_sample<uint16_t>((*src)[i], u, v, cw, ac, ch);
-                        else add_sample<uint8_t>((*src)[i], u, v, cw, ac, ch);
+                        if (deep) add_sample<uint16_t>(src[i], u, v, cw, ac, ch);
+                        else add_sample<uint8_t>(src[i], u, v, cw, ac, ch);
                     }
                 }
             };
+            const auto set_inverse = [&](const cv::Matx23d& m) {
+                for (size_t i = 0; i < np; ++i) cv::invertAffineTransform(packed_ ? m : plane_affine(m, geo[i]), inv_p[i]);
+            };
+            // The current frame first, sampled afresh: its warp in `out` has black blended into the
+            // edge pixels, which would darken the seam.
             c = a_cur;
-            add_planes(nullptr);
+            set_inverse(mk);
+            add_planes(cur->planes);
             c.assign(n, 0.0f);
             for (size_t s = 0; s < sources.size() && !open.empty(); ++s) {
                 const FillFrame& fs = frames_[static_cast<size_t>(sources[s]->index)];
@@ -384,9 +379,8 @@ void NeighbourFill::render(int64_t k, std::vector<cv::Mat>& out, cv::Mat* mask_o
                     cmax = std::max(cmax, c[q]);
                 }
                 if (cmax >= kWorthAdding) {
-                    for (size_t i = 0; i < np; ++i)
-                        cv::invertAffineTransform(packed_ ? maps[s] : plane_affine(maps[s], geo[i]), inv_p[i]);
-                    add_planes(&sources[s]->planes);
+                    set_inverse(maps[s]);
+                    add_planes(sources[s]->planes);
                     still_open.clear();
                     for (int q : open) {
                         trans[q] -= c[q];

@@ -3,7 +3,10 @@
 // temporary output (renamed by the caller). Planar frames are rendered
 // straight into the encoder's own input frame; packed ones into a BGR24
 // buffer. Timestamps pass through (made increasing where a damaged input
-// repeats them).
+// repeats them). A plugin with the queued render (render_push/render_pull,
+// border=fill fills from later frames) gets the frames pushed and gives
+// them back later, in order: each keeps its own pts and duration (a FIFO
+// here). --mask writes each output frame's validity mask (render_mask).
 #pragma once
 
 #include "arguments.hpp"

@@ -259,6 +259,17 @@ aerostab_status check_in_log(aerostab_instance* inst, const aerostab_frame* in) 
     return check_fingerprint(inst, in);
 }
 
+// What render_push and render_pull check first (produced is 0 from here on).
+aerostab_status check_queued_call(aerostab_instance* inst, int32_t* produced, const std::string& call) {
+    if (!produced) return fail(inst, AEROSTAB_ERR_INVALID_ARGUMENT, "NULL produced");
+    *produced = 0;
+    if (inst->state != aerostab_instance::State::Rendering)
+        return fail(inst, AEROSTAB_ERR_STATE, call + " outside begin_render/end_render");
+    if (inst->render_mode == aerostab_instance::RenderMode::Frame)
+        return fail(inst, AEROSTAB_ERR_STATE, call + " after render_frame in the same pass");
+    return AEROSTAB_OK;
+}
+
 // Renders the oldest frame held by the queue into out.
 void produce(aerostab_instance* inst, aerostab_frame* out) {
     const int64_t k = inst->out_next;
@@ -299,12 +310,7 @@ aerostab_status api_render_frame(aerostab_instance* inst, const aerostab_frame* 
 aerostab_status api_render_push(aerostab_instance* inst, const aerostab_frame* in, aerostab_frame* out,
                                 int32_t* produced) {
     return guarded(inst, [&] {
-        if (!produced) return fail(inst, AEROSTAB_ERR_INVALID_ARGUMENT, "NULL produced");
-        *produced = 0;
-        if (inst->state != aerostab_instance::State::Rendering)
-            return fail(inst, AEROSTAB_ERR_STATE, "render_push outside begin_render/end_render");
-        if (inst->render_mode == aerostab_instance::RenderMode::Frame)
-            return fail(inst, AEROSTAB_ERR_STATE, "render_push after render_frame in the same pass");
+        if (aerostab_status s = check_queued_call(inst, produced, "render_push")) return s;
         if (aerostab_status s = check_pair(inst, in, out)) return s;
         const bool first = inst->render_mode == aerostab_instance::RenderMode::None;
         if (!first && in->index != inst->push_next)
@@ -340,12 +346,7 @@ aerostab_status api_render_push(aerostab_instance* inst, const aerostab_frame* i
 
 aerostab_status api_render_pull(aerostab_instance* inst, aerostab_frame* out, int32_t* produced) {
     return guarded(inst, [&] {
-        if (!produced) return fail(inst, AEROSTAB_ERR_INVALID_ARGUMENT, "NULL produced");
-        *produced = 0;
-        if (inst->state != aerostab_instance::State::Rendering)
-            return fail(inst, AEROSTAB_ERR_STATE, "render_pull outside begin_render/end_render");
-        if (inst->render_mode == aerostab_instance::RenderMode::Frame)
-            return fail(inst, AEROSTAB_ERR_STATE, "render_pull after render_frame in the same pass");
+        if (aerostab_status s = check_queued_call(inst, produced, "render_pull")) return s;
         if (inst->out_next >= inst->push_next || inst->queue_times.empty()) return AEROSTAB_OK;
         if (aerostab_status s = check_frame(inst, out, "output")) return s;
         produce(inst, out);
