@@ -14,6 +14,7 @@ add_library(aerostab_core STATIC
   src/l1_path.cpp
   src/zoom.cpp
   src/border_filler.cpp
+  src/neighbour_fill.cpp
   src/render_plan.cpp
   src/compensator.cpp
   src/planar.cpp

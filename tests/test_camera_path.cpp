@@ -186,16 +186,6 @@ TEST(PathPlan, LockHoldsAHoverButNotASlowPan) {
     EXPECT_EQ(plan_render(log_of(shaky_views(240, 0.0, 2.0, 0.0)), p).held_frames, 0);
 }
 
-TEST(PathPlan, RejectsBadSettings) {
-    const AnalysisLog log = log_of(shaky_views(20, 0.0, 1.0, 0.0));
-    RenderParams p;
-    p.lock = "maybe";
-    EXPECT_THROW(plan_render(log, p), std::invalid_argument);
-    p = RenderParams{};
-    p.smoothness = 101;
-    EXPECT_THROW(plan_render(log, p), std::invalid_argument);
-}
-
 TEST(CropRoom, IsTheCropMarginOnEachAxis) {
     const Similarity id = Similarity::identity();
     const CropRoom r = crop_room(id, id, 1.02, kW, kH);

@@ -79,4 +79,10 @@ TEST(RenderPlan, RejectsBadParameters) {
     p = RenderParams{};
     p.zoom = 0.5;
     EXPECT_THROW(plan_render(log, p), std::invalid_argument);
+    p = RenderParams{};
+    p.lock = "maybe";
+    EXPECT_THROW(plan_render(log, p), std::invalid_argument);
+    p = RenderParams{};
+    p.smoothness = 101;
+    EXPECT_THROW(plan_render(log, p), std::invalid_argument);
 }
