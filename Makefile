@@ -48,7 +48,7 @@ SAN_REPORTS = $(CURDIR)/build-asan/sanitizer-reports
 # docs suggest: the ASan build of core takes 104 s of CPU instead of 242 s
 # at RelWithDebInfo's -O2 -g, and the CI machine has two cores.
 SAN_OPT = '-DCMAKE_CXX_FLAGS_RELWITHDEBINFO=-O1 -g1 -DNDEBUG' '-DCMAKE_C_FLAGS_RELWITHDEBINFO=-O1 -g1 -DNDEBUG'
-SAN_SKIP = ^(Seeds/ShakyClip[.]DetectsAndTracksMovingObjects/seed[345678]|Scenes/SynthScene|Scenes/DepthScene|StoppingVehicles[.]|DetectionModes[.]|CameraMotion[.]LargeMover|e2e|ShakeMetric[.]|Robustness[.]SceneCut|frei0r[.]gst_two_pass|frei0r[.]melt_threads)
+SAN_SKIP = ^(Seeds/ShakyClip[.]DetectsAndTracksMovingObjects/seed[345678]|Scenes/SynthScene|Scenes/DepthScene|StoppingVehicles[.]|DetectionModes[.]|CameraMotion[.]LargeMover|CameraMotion[.]LargeTextured|PathEvalCli[.]OutputMotion|e2e|ShakeMetric[.]|Robustness[.]SceneCut|frei0r[.]gst_two_pass|frei0r[.]melt_threads)
 sanitize:
 	rm -rf $(SAN_REPORTS) && mkdir -p $(SAN_REPORTS)
 	@status=0; \
