@@ -42,7 +42,9 @@ test: build
 # metric over long clips: the Cli tests and the fuzz targets run that code), the
 # scene-cut clip (the other Robustness tests run the same path), GStreamer's
 # two-pass run and melt's thread comparison (the adapter runs under ASan in
-# ffmpeg and melt two-pass, and in all three hosts' bad-log tests).
+# ffmpeg and melt two-pass, and in all three hosts' bad-log tests); the large
+# textured mover's figure test (LargeMover's seed runs the same exclusion) and
+# PathEvalCli's output-motion run (OutputMotion.* test the measure in memory).
 SAN_REPORTS = $(CURDIR)/build-asan/sanitizer-reports
 # -O1 -g1 (line tables: enough for the reports' stacks), as the sanitizers'
 # docs suggest: the ASan build of core takes 104 s of CPU instead of 242 s
