@@ -224,216 +224,256 @@ void NeighbourFill::fall_back(const cv::Mat& empty, const std::vector<cv::Rect>&
     }
 }
 
-void NeighbourFill::render(int64_t k, std::vector<cv::Mat>& out, cv::Mat* mask_out) const {
-    const Held* cur = find(k);
-    if (!cur) throw std::logic_error("frame " + std::to_string(k) + " is not in the fill ring");
-    const size_t np = cur->planes.size();
-    std::vector<PlaneGeometry> geo = planes_;
+// One output frame in the making: the current frame's warp in `out`, the
+// sources nearest first with their maps, the mask, the empty pixels.
+struct NeighbourFill::Job {
+    const Held* cur = nullptr;
+    std::vector<PlaneGeometry> geo;
+    std::vector<cv::Size> psize;
+    cv::Matx23d mk, inv_k;                   // current frame -> output, and back
+    std::vector<const Held*> sources;        // other frames that may fill, nearest in time first
+    std::vector<cv::Matx23d> maps, inverse;  // source -> output, and back
+    cv::Mat mask, empty_mask;
+    std::vector<cv::Rect> empty_rects;
+};
+
+// A tile's working state: the weights per luma pixel (the current frame's
+// a_cur, what is left to take `trans`, a source's share `c`), the open
+// pixels, and per plane the open samples and what they gathered.
+struct NeighbourFill::Tile {
+    cv::Rect r;
+    int tw = 0, th = 0;
+    size_t n = 0;
+    std::vector<float> trans, c, a_cur;
+    std::vector<int> open, still_open;
+    std::vector<std::vector<int>> open_p;
+    std::vector<std::vector<float>> acc;
+    std::vector<cv::Rect> pr;
+    std::vector<cv::Matx23d> inv_p;
+
+    // The weight of plane i's sample ps: c over the luma pixels it stands for.
+    float plane_weight(const Job& job, size_t i, int ps) const {
+        const PlaneGeometry& g = job.geo[i];
+        if (pr[i].size() == r.size()) return c[static_cast<size_t>(ps)];
+        const int px = ps % pr[i].width, py = ps / pr[i].width;
+        float sum = 0;
+        int cnt = 0;
+        for (int dy = 0; dy < g.sub_y; ++dy)
+            for (int dx = 0; dx < g.sub_x; ++dx) {
+                const int lx = px * g.sub_x + dx, ly = py * g.sub_y + dy;
+                if (lx < tw && ly < th) sum += c[static_cast<size_t>(ly) * tw + lx], ++cnt;
+            }
+        return cnt ? sum / cnt : 0.0f;
+    }
+};
+
+NeighbourFill::Job NeighbourFill::start_job(int64_t k, std::vector<cv::Mat>& out) const {
+    Job job;
+    job.cur = find(k);
+    if (!job.cur) throw std::logic_error("frame " + std::to_string(k) + " is not in the fill ring");
+    const size_t np = job.cur->planes.size();
+    job.geo = planes_;
     if (packed_) {
-        geo.assign(1, PlaneGeometry{});
-        geo[0].black = BorderFiller::packed_black(cur->planes[0].channels());
+        job.geo.assign(1, PlaneGeometry{});
+        job.geo[0].black = BorderFiller::packed_black(job.cur->planes[0].channels());
     }
     out.resize(np);
     const cv::Size size(width_, height_);
-    const cv::Matx23d mk = map(k, k);
-    std::vector<cv::Size> psize(np);
+    job.mk = map(k, k);
+    cv::invertAffineTransform(job.mk, job.inv_k);
+    job.psize.resize(np);
     for (size_t i = 0; i < np; ++i) {
-        psize[i] = packed_ ? size : plane_size(width_, height_, geo[i]);
-        if (out[i].size() != psize[i] || out[i].type() != cur->planes[i].type())
-            out[i].create(psize[i], cur->planes[i].type());
-        cv::warpAffine(cur->planes[i], out[i], packed_ ? mk : plane_affine(mk, geo[i]), psize[i], interpolation_,
-                       cv::BORDER_CONSTANT, geo[i].black);
+        job.psize[i] = packed_ ? size : plane_size(width_, height_, job.geo[i]);
+        if (out[i].size() != job.psize[i] || out[i].type() != job.cur->planes[i].type())
+            out[i].create(job.psize[i], job.cur->planes[i].type());
+        cv::warpAffine(job.cur->planes[i], out[i], packed_ ? job.mk : plane_affine(job.mk, job.geo[i]), job.psize[i],
+                       interpolation_, cv::BORDER_CONSTANT, job.geo[i].black);
     }
-    cv::Mat mask(size, CV_8U, cv::Scalar(kMaskCurrent));
+    job.mask = cv::Mat(size, CV_8U, cv::Scalar(kMaskCurrent));
+    job.empty_mask = cv::Mat(size, CV_8U, cv::Scalar(0));
 
     // Sources other than the current frame: same shot, measured, within the window, nearest first.
-    std::vector<const Held*> sources;
     const FillFrame& fk = frames_[static_cast<size_t>(k)];
     for (const Held& h : ring_) {
         if (h.index == k || std::llabs(h.index - k) > params_.window) continue;
         if (!future_ && h.index > k) continue;
         const FillFrame& fj = frames_[static_cast<size_t>(h.index)];
         if (fj.shot != fk.shot || !fj.usable) continue;
-        sources.push_back(&h);
+        job.sources.push_back(&h);
     }
-    std::sort(sources.begin(), sources.end(), [k](const Held* a, const Held* b) {
+    std::sort(job.sources.begin(), job.sources.end(), [k](const Held* a, const Held* b) {
         const int64_t da = std::llabs(a->index - k), db = std::llabs(b->index - k);
         return da != db ? da < db : a->index < b->index;  // ties: the past first
     });
-    std::vector<cv::Matx23d> maps, inverse;
-    for (const Held* h : sources) {
-        maps.push_back(map(h->index, k));
+    for (const Held* h : job.sources) {
+        job.maps.push_back(map(h->index, k));
         cv::Matx23d inv;
-        cv::invertAffineTransform(maps.back(), inv);
-        inverse.push_back(inv);
+        cv::invertAffineTransform(job.maps.back(), inv);
+        job.inverse.push_back(inv);
     }
+    return job;
+}
 
-    // Tile by tile where the current frame's weight is below full (its edge
-    // band and beyond). Each source adds c = its weight x what is left of the
-    // pixel (nearest first, so the nearest frame in time dominates). Only the
-    // "open" pixels are worked on: those with weight still to take (and the
-    // chroma samples whose block has one).
-    cv::Matx23d inv_k;
-    cv::invertAffineTransform(mk, inv_k);
-    const FillFrame no_objects;
-    bool any_empty = false;
-    cv::Mat empty_mask(size, CV_8U, cv::Scalar(0));
-    std::vector<cv::Rect> empty_rects;
-    std::vector<float> trans, c, a_cur;
-    std::vector<int> open, still_open;
-    std::vector<std::vector<int>> open_p(np);  // open samples of each plane (plane tile index)
-    std::vector<std::vector<float>> acc(np);
-    std::vector<cv::Rect> pr(np);
-    std::vector<cv::Matx23d> inv_p(np);
-    for (int ty = 0; ty < height_; ty += kTile)
-        for (int tx = 0; tx < width_; tx += kTile) {
-            const cv::Rect r(tx, ty, std::min(kTile, width_ - tx), std::min(kTile, height_ - ty));
-            if (cover(inv_k, r, no_objects) == Cover::Full) continue;  // the current frame alone, at full weight
-            const int tw = r.width, th = r.height;
-            const size_t n = static_cast<size_t>(tw) * th;
-            a_cur.resize(n);
-            trans.resize(n);
-            open.clear();
-            for (int y = 0; y < th; ++y)
-                for (int x = 0; x < tw; ++x) {
-                    const double ox = r.x + x, oy = r.y + y;
-                    const size_t q = static_cast<size_t>(y) * tw + x;
-                    a_cur[q] = weight_at(base_weight_, inv_k(0, 0) * ox + inv_k(0, 1) * oy + inv_k(0, 2),
-                                         inv_k(1, 0) * ox + inv_k(1, 1) * oy + inv_k(1, 2));
-                    trans[q] = 1.0f - a_cur[q];
-                    if (a_cur[q] < 1.0f) open.push_back(static_cast<int>(q));
-                }
-            if (open.empty()) continue;
-            // The planes' open samples, and the current frame's share of them (out holds its warp).
-            for (size_t i = 0; i < np; ++i) {
-                const PlaneGeometry& g = geo[i];
-                pr[i] = packed_ ? r : plane_rect(r, geo[i], psize[i]);
-                const int pw = pr[i].width, ch = out[i].channels();
-                open_p[i].clear();
-                if (pr[i].size() == r.size()) {
-                    open_p[i] = open;
-                } else {
-                    std::vector<char> seen(pr[i].area(), 0);
-                    for (int q : open) {
-                        const int ps = ((q / tw) / g.sub_y) * pw + (q % tw) / g.sub_x;
-                        if (!seen[ps]) seen[ps] = 1, open_p[i].push_back(ps);
-                    }
-                }
-                acc[i].assign(pr[i].area() * static_cast<size_t>(ch), 0.0f);
-            }
-            // The weight of plane i's sample ps: c over the luma pixels it stands for.
-            const auto plane_weight = [&](size_t i, int ps) -> float {
-                const PlaneGeometry& g = geo[i];
-                if (pr[i].size() == r.size()) return c[static_cast<size_t>(ps)];
-                const int px = ps % pr[i].width, py = ps / pr[i].width;
-                float sum = 0;
-                int cnt = 0;
-                for (int dy = 0; dy < g.sub_y; ++dy)
-                    for (int dx = 0; dx < g.sub_x; ++dx) {
-                        const int lx = px * g.sub_x + dx, ly = py * g.sub_y + dy;
-                        if (lx < tw && ly < th) sum += c[static_cast<size_t>(ly) * tw + lx], ++cnt;
-                    }
-                return cnt ? sum / cnt : 0.0f;
-            };
-            // Adds c to every plane's open samples of `src`, sampled through inv_p (output -> source plane pixels).
-            const auto add_planes = [&](const std::vector<cv::Mat>& src) {
-                for (size_t i = 0; i < np; ++i) {
-                    const int ch = out[i].channels(), pw = pr[i].width;
-                    const bool deep = out[i].depth() == CV_16U;
-                    const cv::Matx23d& iv = inv_p[i];
-                    for (int ps : open_p[i]) {
-                        const float cw = plane_weight(i, ps);
-                        if (cw <= 0) continue;
-                        float* ac = &acc[i][static_cast<size_t>(ps) * ch];
-                        const int px = pr[i].x + ps % pw, py = pr[i].y + ps / pw;
-                        const double u = iv(0, 0) * px + iv(0, 1) * py + iv(0, 2);
-                        const double v = iv(1, 0) * px + iv(1, 1) * py + iv(1, 2);
-                        if (deep) add_sample<uint16_t>(src[i], u, v, cw, ac, ch);
-                        else add_sample<uint8_t>(src[i], u, v, cw, ac, ch);
-                    }
-                }
-            };
-            const auto set_inverse = [&](const cv::Matx23d& m) {
-                for (size_t i = 0; i < np; ++i) cv::invertAffineTransform(packed_ ? m : plane_affine(m, geo[i]), inv_p[i]);
-            };
-            // The current frame first, sampled afresh: its warp in `out` has black blended into the
-            // edge pixels, which would darken the seam.
-            c = a_cur;
-            set_inverse(mk);
-            add_planes(cur->planes);
-            c.assign(n, 0.0f);
-            for (size_t s = 0; s < sources.size() && !open.empty(); ++s) {
-                const FillFrame& fs = frames_[static_cast<size_t>(sources[s]->index)];
-                const Cover how = cover(inverse[s], r, fs);
-                if (how == Cover::None) continue;
-                float cmax = 0;
-                const cv::Matx23d& iv = inverse[s];
-                for (int q : open) {
-                    float wgt = 1.0f;
-                    if (how == Cover::Partial) {
-                        const double ox = r.x + q % tw, oy = r.y + q / tw;
-                        wgt = weight_at(sources[s]->weight, iv(0, 0) * ox + iv(0, 1) * oy + iv(0, 2),
-                                        iv(1, 0) * ox + iv(1, 1) * oy + iv(1, 2));
-                    }
-                    c[q] = wgt * trans[q];
-                    cmax = std::max(cmax, c[q]);
-                }
-                if (cmax >= kWorthAdding) {
-                    set_inverse(maps[s]);
-                    add_planes(sources[s]->planes);
-                    still_open.clear();
-                    for (int q : open) {
-                        trans[q] -= c[q];
-                        if (trans[q] >= kLeft) still_open.push_back(q);
-                    }
-                    // Closed pixels keep their share of chroma blocks right: c is 0 for them from now on.
-                    for (int q : open) c[q] = 0.0f;
-                    open.swap(still_open);
-                } else {
-                    for (int q : open) c[q] = 0.0f;
-                }
-            }
-            // The result: what was gathered over the weight it came with; the mask.
-            for (size_t q = 0; q < n; ++q) c[q] = 1.0f - trans[q];  // the total weight
-            for (size_t i = 0; i < np; ++i) {
-                const int ch = out[i].channels(), pw = pr[i].width;
-                const bool deep = out[i].depth() == CV_16U;
-                const float top = deep ? 65535.0f : 255.0f;
-                for (int ps : open_p[i]) {
-                    const float t = plane_weight(i, ps);
-                    if (t <= kCovered) continue;
-                    const float* ac = &acc[i][static_cast<size_t>(ps) * ch];
-                    const int px = pr[i].x + ps % pw, py = pr[i].y + ps / pw;
-                    for (int k2 = 0; k2 < ch; ++k2) {
-                        const float v = std::clamp(ac[k2] / t + 0.5f, 0.0f, top);
-                        if (deep) out[i].ptr<uint16_t>(py)[px * ch + k2] = static_cast<uint16_t>(v);
-                        else out[i].ptr<uint8_t>(py)[px * ch + k2] = static_cast<uint8_t>(v);
-                    }
-                }
-            }
-            bool empty_here = false;
-            for (int y = 0; y < th; ++y) {
-                uint8_t* mrow = mask.ptr<uint8_t>(r.y + y) + r.x;
-                uint8_t* erow = empty_mask.ptr<uint8_t>(r.y + y) + r.x;
-                for (int x = 0; x < tw; ++x) {
-                    const size_t q = static_cast<size_t>(y) * tw + x;
-                    if (c[q] <= kCovered) {
-                        mrow[x] = kMaskEmpty;
-                        erow[x] = 255;
-                        empty_here = true;
-                    } else if (a_cur[q] <= 0) {
-                        mrow[x] = kMaskFilled;
-                    }
-                }
-            }
-            if (empty_here) {
-                any_empty = true;
-                empty_rects.push_back(r);
+// The current frame's weight over tile r and its open pixels (weight below
+// full), and each plane's open samples. False when nothing is open.
+bool NeighbourFill::open_tile(const Job& job, const std::vector<cv::Mat>& out, Tile& t) const {
+    const cv::Rect& r = t.r;
+    t.tw = r.width, t.th = r.height;
+    t.n = static_cast<size_t>(t.tw) * t.th;
+    t.a_cur.resize(t.n);
+    t.trans.resize(t.n);
+    t.open.clear();
+    const cv::Matx23d& iv = job.inv_k;
+    for (int y = 0; y < t.th; ++y)
+        for (int x = 0; x < t.tw; ++x) {
+            const double ox = r.x + x, oy = r.y + y;
+            const size_t q = static_cast<size_t>(y) * t.tw + x;
+            t.a_cur[q] = weight_at(base_weight_, iv(0, 0) * ox + iv(0, 1) * oy + iv(0, 2),
+                                   iv(1, 0) * ox + iv(1, 1) * oy + iv(1, 2));
+            t.trans[q] = 1.0f - t.a_cur[q];
+            if (t.a_cur[q] < 1.0f) t.open.push_back(static_cast<int>(q));
+        }
+    if (t.open.empty()) return false;
+    const size_t np = out.size();
+    t.open_p.resize(np), t.acc.resize(np), t.pr.resize(np), t.inv_p.resize(np);
+    for (size_t i = 0; i < np; ++i) {
+        const PlaneGeometry& g = job.geo[i];
+        t.pr[i] = packed_ ? r : plane_rect(r, g, job.psize[i]);
+        const int pw = t.pr[i].width, ch = out[i].channels();
+        t.open_p[i].clear();
+        if (t.pr[i].size() == r.size()) {
+            t.open_p[i] = t.open;
+        } else {
+            std::vector<char> seen(t.pr[i].area(), 0);
+            for (int q : t.open) {
+                const int ps = ((q / t.tw) / g.sub_y) * pw + (q % t.tw) / g.sub_x;
+                if (!seen[ps]) seen[ps] = 1, t.open_p[i].push_back(ps);
             }
         }
+        t.acc[i].assign(t.pr[i].area() * static_cast<size_t>(ch), 0.0f);
+    }
+    return true;
+}
 
-    if (any_empty) fall_back(empty_mask, empty_rects, geo, psize, cur->planes, mk, out);
-    if (mask_out) *mask_out = mask;
+// Adds c to every plane's open samples of `src`, sampled through the map m
+// (frame -> output).
+void NeighbourFill::add_planes(const Job& job, const std::vector<cv::Mat>& src, const cv::Matx23d& m,
+                               const std::vector<cv::Mat>& out, Tile& t) const {
+    for (size_t i = 0; i < out.size(); ++i)
+        cv::invertAffineTransform(packed_ ? m : plane_affine(m, job.geo[i]), t.inv_p[i]);
+    for (size_t i = 0; i < out.size(); ++i) {
+        const int ch = out[i].channels(), pw = t.pr[i].width;
+        const bool deep = out[i].depth() == CV_16U;
+        const cv::Matx23d& iv = t.inv_p[i];
+        for (int ps : t.open_p[i]) {
+            const float cw = t.plane_weight(job, i, ps);
+            if (cw <= 0) continue;
+            float* ac = &t.acc[i][static_cast<size_t>(ps) * ch];
+            const int px = t.pr[i].x + ps % pw, py = t.pr[i].y + ps / pw;
+            const double u = iv(0, 0) * px + iv(0, 1) * py + iv(0, 2);
+            const double v = iv(1, 0) * px + iv(1, 1) * py + iv(1, 2);
+            if (deep) add_sample<uint16_t>(src[i], u, v, cw, ac, ch);
+            else add_sample<uint8_t>(src[i], u, v, cw, ac, ch);
+        }
+    }
+}
+
+// Each source adds c = its weight x what is left of the pixel (nearest
+// first, so the nearest frame in time dominates); pixels with next to
+// nothing left to take close.
+void NeighbourFill::composite_sources(const Job& job, const std::vector<cv::Mat>& out, Tile& t) const {
+    t.c.assign(t.n, 0.0f);
+    for (size_t s = 0; s < job.sources.size() && !t.open.empty(); ++s) {
+        const FillFrame& fs = frames_[static_cast<size_t>(job.sources[s]->index)];
+        const Cover how = cover(job.inverse[s], t.r, fs);
+        if (how == Cover::None) continue;
+        float cmax = 0;
+        const cv::Matx23d& iv = job.inverse[s];
+        for (int q : t.open) {
+            float wgt = 1.0f;
+            if (how == Cover::Partial) {
+                const double ox = t.r.x + q % t.tw, oy = t.r.y + q / t.tw;
+                wgt = weight_at(job.sources[s]->weight, iv(0, 0) * ox + iv(0, 1) * oy + iv(0, 2),
+                                iv(1, 0) * ox + iv(1, 1) * oy + iv(1, 2));
+            }
+            t.c[q] = wgt * t.trans[q];
+            cmax = std::max(cmax, t.c[q]);
+        }
+        const bool adds = cmax >= kWorthAdding;
+        if (adds) {
+            add_planes(job, job.sources[s]->planes, job.maps[s], out, t);
+            t.still_open.clear();
+            for (int q : t.open) {
+                t.trans[q] -= t.c[q];
+                if (t.trans[q] >= kLeft) t.still_open.push_back(q);
+            }
+        }
+        // Closed pixels keep their share of chroma blocks right: c is 0 for them from now on.
+        for (int q : t.open) t.c[q] = 0.0f;
+        if (adds) t.open.swap(t.still_open);
+    }
+}
+
+// What the tile gathered, over the weight it came with, into `out`; the mask
+// and the empty pixels.
+void NeighbourFill::finish_tile(Job& job, std::vector<cv::Mat>& out, Tile& t) const {
+    for (size_t q = 0; q < t.n; ++q) t.c[q] = 1.0f - t.trans[q];  // the total weight
+    for (size_t i = 0; i < out.size(); ++i) {
+        const int ch = out[i].channels(), pw = t.pr[i].width;
+        const bool deep = out[i].depth() == CV_16U;
+        const float top = deep ? 65535.0f : 255.0f;
+        for (int ps : t.open_p[i]) {
+            const float w = t.plane_weight(job, i, ps);
+            if (w <= kCovered) continue;
+            const float* ac = &t.acc[i][static_cast<size_t>(ps) * ch];
+            const int px = t.pr[i].x + ps % pw, py = t.pr[i].y + ps / pw;
+            for (int k2 = 0; k2 < ch; ++k2) {
+                const float v = std::clamp(ac[k2] / w + 0.5f, 0.0f, top);
+                if (deep) out[i].ptr<uint16_t>(py)[px * ch + k2] = static_cast<uint16_t>(v);
+                else out[i].ptr<uint8_t>(py)[px * ch + k2] = static_cast<uint8_t>(v);
+            }
+        }
+    }
+    bool empty_here = false;
+    for (int y = 0; y < t.th; ++y) {
+        uint8_t* mrow = job.mask.ptr<uint8_t>(t.r.y + y) + t.r.x;
+        uint8_t* erow = job.empty_mask.ptr<uint8_t>(t.r.y + y) + t.r.x;
+        for (int x = 0; x < t.tw; ++x) {
+            const size_t q = static_cast<size_t>(y) * t.tw + x;
+            if (t.c[q] <= kCovered) {
+                mrow[x] = kMaskEmpty;
+                erow[x] = 255;
+                empty_here = true;
+            } else if (t.a_cur[q] <= 0) {
+                mrow[x] = kMaskFilled;
+            }
+        }
+    }
+    if (empty_here) job.empty_rects.push_back(t.r);
+}
+
+// Tile by tile where the current frame's weight is below full (its edge band
+// and beyond); only the "open" pixels are worked on: those with weight still
+// to take (and the chroma samples whose block has one).
+void NeighbourFill::render(int64_t k, std::vector<cv::Mat>& out, cv::Mat* mask_out) const {
+    Job job = start_job(k, out);
+    const FillFrame no_objects;
+    Tile t;
+    for (int ty = 0; ty < height_; ty += kTile)
+        for (int tx = 0; tx < width_; tx += kTile) {
+            t.r = cv::Rect(tx, ty, std::min(kTile, width_ - tx), std::min(kTile, height_ - ty));
+            if (cover(job.inv_k, t.r, no_objects) == Cover::Full) continue;  // the current frame alone, at full weight
+            if (!open_tile(job, out, t)) continue;
+            // The current frame first, sampled afresh: its warp in `out` has black blended into the
+            // edge pixels, which would darken the seam.
+            t.c = t.a_cur;
+            add_planes(job, job.cur->planes, job.mk, out, t);
+            composite_sources(job, out, t);
+            finish_tile(job, out, t);
+        }
+    if (!job.empty_rects.empty())
+        fall_back(job.empty_mask, job.empty_rects, job.geo, job.psize, job.cur->planes, job.mk, out);
+    if (mask_out) *mask_out = job.mask;
 }
 
 }  // namespace aerostab

@@ -85,6 +85,15 @@ private:
     // pixels), from its corners: not at all, with full weight everywhere, or partly.
     enum class Cover { None, Full, Partial };
     Cover cover(const cv::Matx23d& inv, const cv::Rect& r, const FillFrame& f) const;
+    // render()'s phases (neighbour_fill.cpp).
+    struct Job;
+    struct Tile;
+    Job start_job(int64_t k, std::vector<cv::Mat>& out) const;
+    bool open_tile(const Job& job, const std::vector<cv::Mat>& out, Tile& t) const;
+    void add_planes(const Job& job, const std::vector<cv::Mat>& src, const cv::Matx23d& m,
+                    const std::vector<cv::Mat>& out, Tile& t) const;
+    void composite_sources(const Job& job, const std::vector<cv::Mat>& out, Tile& t) const;
+    void finish_tile(Job& job, std::vector<cv::Mat>& out, Tile& t) const;
     // Paints the empty pixels (inside `rects`, luma pixels) by the fallback mode.
     void fall_back(const cv::Mat& empty, const std::vector<cv::Rect>& rects, const std::vector<PlaneGeometry>& geo,
                    const std::vector<cv::Size>& psize, const std::vector<cv::Mat>& current, const cv::Matx23d& mk,
