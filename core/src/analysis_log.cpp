@@ -267,6 +267,13 @@ struct HeaderSeen {
     int64_t declared_frames = -1;
 };
 
+// "A<sep>B" as its two parts; LogError(why) without the separator.
+std::pair<std::string_view, std::string_view> split_pair(std::string_view v, char sep, int line_no, const char* why) {
+    const auto at = v.find(sep);
+    if (at == std::string_view::npos) throw LogError(line_no, why);
+    return {v.substr(0, at), v.substr(at + 1)};
+}
+
 // width, height, fps, frames, analysis; false for another key.
 bool parse_header_record(const Tokens& t, int line_no, AnalysisLog& log, HeaderSeen& seen) {
     const auto& key = t[0];
@@ -279,10 +286,9 @@ bool parse_header_record(const Tokens& t, int line_no, AnalysisLog& log, HeaderS
         (key == "width" ? seen.width : seen.height) = true;
     } else if (key == "fps") {
         want_fields(t, 2, line_no);
-        const auto slash = t[1].find('/');
-        if (slash == std::string_view::npos) throw LogError(line_no, "fps must be num/den");
-        log.fps_num = parse_num<int>(t[1].substr(0, slash), line_no, "fps numerator");
-        log.fps_den = parse_num<int>(t[1].substr(slash + 1), line_no, "fps denominator");
+        const auto [num, den] = split_pair(t[1], '/', line_no, "fps must be num/den");
+        log.fps_num = parse_num<int>(num, line_no, "fps numerator");
+        log.fps_den = parse_num<int>(den, line_no, "fps denominator");
         if (log.fps_num < 0 || log.fps_den <= 0) throw LogError(line_no, "fps out of range");
         seen.fps = true;
     } else if (key == "frames") {
@@ -291,10 +297,9 @@ bool parse_header_record(const Tokens& t, int line_no, AnalysisLog& log, HeaderS
         if (seen.declared_frames < 0) throw LogError(line_no, "negative frame count");
     } else if (key == "analysis") {
         want_fields(t, 2, line_no);
-        const auto x = t[1].find('x');
-        if (x == std::string_view::npos) throw LogError(line_no, "analysis size must be WxH");
-        log.analysis_width = parse_num<int>(t[1].substr(0, x), line_no, "analysis width");
-        log.analysis_height = parse_num<int>(t[1].substr(x + 1), line_no, "analysis height");
+        const auto [w, h] = split_pair(t[1], 'x', line_no, "analysis size must be WxH");
+        log.analysis_width = parse_num<int>(w, line_no, "analysis width");
+        log.analysis_height = parse_num<int>(h, line_no, "analysis height");
     } else {
         return false;
     }
