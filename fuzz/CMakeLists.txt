@@ -14,23 +14,22 @@ endfunction()
 aerostab_fuzzer(analysis_log)
 target_link_libraries(fuzz_analysis_log PRIVATE aerostab_core)
 
-# The plugin's sources are compiled in (aerostab.so is a MODULE, not linkable).
+# The plugin's objects are linked in (aerostab.so is a MODULE, not linkable).
 set(_plugin_src ${PROJECT_SOURCE_DIR}/plugin/src)
-aerostab_fuzzer(params ${AEROSTAB_PLUGIN_SOURCE_FILES})
-target_include_directories(fuzz_params PRIVATE ${_plugin_src} ${PROJECT_SOURCE_DIR}/plugin/include)
-target_link_libraries(fuzz_params PRIVATE aerostab_core aerostab_common)
+aerostab_fuzzer(params)
+target_include_directories(fuzz_params PRIVATE ${_plugin_src})
+target_link_libraries(fuzz_params PRIVATE aerostab_plugin_objects)
 
 # aerohost's argument parsing (host/, library aerohost_arguments), then the
 # plugin's value parser for each -p.
-aerostab_fuzzer(aerohost_args ${_plugin_src}/param_registry.cpp)
-target_include_directories(fuzz_aerohost_args PRIVATE ${_plugin_src} ${PROJECT_SOURCE_DIR}/plugin/include)
-target_link_libraries(fuzz_aerohost_args PRIVATE aerohost_arguments aerostab_core)
+aerostab_fuzzer(aerohost_args)
+target_include_directories(fuzz_aerohost_args PRIVATE ${_plugin_src})
+target_link_libraries(fuzz_aerohost_args PRIVATE aerohost_arguments aerostab_plugin_objects)
 
 if(TARGET aerostab_frei0r)
-  aerostab_fuzzer(frei0r_log ${AEROSTAB_FREI0R_SOURCE_FILES} ${AEROSTAB_PLUGIN_SOURCE_FILES})
-  target_include_directories(fuzz_frei0r_log PRIVATE ${_plugin_src} ${PROJECT_SOURCE_DIR}/plugin/include
-                             ${AEROSTAB_FREI0R_INCLUDE_DIR})
-  target_link_libraries(fuzz_frei0r_log PRIVATE aerostab_core aerostab_common)
+  aerostab_fuzzer(frei0r_log)
+  target_include_directories(fuzz_frei0r_log PRIVATE ${_plugin_src} ${AEROSTAB_FREI0R_INCLUDE_DIR})
+  target_link_libraries(fuzz_frei0r_log PRIVATE aerostab_frei0r_adapter aerostab_plugin_objects)
 else()
   message(STATUS "fuzz: the frei0r filter is not built (no frei0r.h); fuzz_frei0r_log skipped")
 endif()

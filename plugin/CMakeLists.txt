@@ -1,12 +1,18 @@
 # aerostab.so: the C ABI (include/aerostab_plugin.h) over core/.
-set(AEROSTAB_PLUGIN_SOURCES src/entry_points.cpp src/instance.cpp src/analysis.cpp src/render.cpp src/objects.cpp src/param_registry.cpp src/path_csv.cpp src/frame_fingerprint.cpp src/frame_times.cpp)
-# fuzz/ compiles the same sources into its targets (a MODULE cannot be linked).
-list(TRANSFORM AEROSTAB_PLUGIN_SOURCES PREPEND ${CMAKE_CURRENT_SOURCE_DIR}/ OUTPUT_VARIABLE _abs)
-set(AEROSTAB_PLUGIN_SOURCE_FILES ${_abs} PARENT_SCOPE)
-add_library(aerostab_plugin MODULE ${AEROSTAB_PLUGIN_SOURCES})
+# The plugin's sources are compiled once, into an object library that aerostab.so,
+# the frei0r module and the fuzz targets (fuzz/) all link: a MODULE cannot be linked.
+add_library(aerostab_plugin_objects OBJECT
+  src/entry_points.cpp src/instance.cpp src/analysis.cpp src/render.cpp src/objects.cpp
+  src/param_registry.cpp src/path_csv.cpp src/frame_fingerprint.cpp src/frame_times.cpp)
+set_target_properties(aerostab_plugin_objects PROPERTIES
+  POSITION_INDEPENDENT_CODE ON CXX_VISIBILITY_PRESET hidden VISIBILITY_INLINES_HIDDEN ON)
+target_include_directories(aerostab_plugin_objects PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include
+                           PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
+target_link_libraries(aerostab_plugin_objects PUBLIC aerostab_core aerostab_common)
+
+add_library(aerostab_plugin MODULE $<TARGET_OBJECTS:aerostab_plugin_objects>)
 set_target_properties(aerostab_plugin PROPERTIES
   OUTPUT_NAME aerostab PREFIX ""
-  CXX_VISIBILITY_PRESET hidden VISIBILITY_INLINES_HIDDEN ON
   LIBRARY_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})
 target_include_directories(aerostab_plugin PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(aerostab_plugin PRIVATE aerostab_core aerostab_common)
@@ -19,8 +25,8 @@ target_include_directories(aerostab_plugin_abi INTERFACE ${CMAKE_CURRENT_SOURCE_
 
 # frei0r filter: a sibling aerostab.so in <build>/frei0r-1/ that ffmpeg (-vf frei0r),
 # MLT (melt, Kdenlive, Shotcut) and GStreamer (frei0r-filter-aerostab) load. The
-# adapter (src/frei0r/) talks to the C ABI only, compiled into the same module
-# with the plugin's sources, over the same core. See docs/frei0r.md.
+# adapter (src/frei0r/) talks to the C ABI only, linked into the same module
+# with the plugin's objects, over the same core. See docs/frei0r.md.
 find_path(AEROSTAB_FREI0R_INCLUDE_DIR frei0r.h)
 option(AEROSTAB_BUILD_FREI0R "Build the frei0r filter (needs frei0r.h, Debian: frei0r-plugins-dev)" ON)
 if(AEROSTAB_BUILD_FREI0R AND AEROSTAB_FREI0R_INCLUDE_DIR)
@@ -29,8 +35,6 @@ if(AEROSTAB_BUILD_FREI0R AND AEROSTAB_FREI0R_INCLUDE_DIR)
   # The adapter sees the ABI header, frei0r.h and the path helpers only (no core/, no
   # plugin internals): that it goes through the ABI is checked by the compiler.
   add_library(aerostab_frei0r_adapter OBJECT ${AEROSTAB_FREI0R_SOURCES})
-  list(TRANSFORM AEROSTAB_FREI0R_SOURCES PREPEND ${CMAKE_CURRENT_SOURCE_DIR}/ OUTPUT_VARIABLE _abs)
-  set(AEROSTAB_FREI0R_SOURCE_FILES ${_abs} PARENT_SCOPE)
   set_target_properties(aerostab_frei0r_adapter PROPERTIES
     POSITION_INDEPENDENT_CODE ON CXX_VISIBILITY_PRESET hidden VISIBILITY_INLINES_HIDDEN ON)
   target_include_directories(aerostab_frei0r_adapter PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/include
@@ -38,12 +42,11 @@ if(AEROSTAB_BUILD_FREI0R AND AEROSTAB_FREI0R_INCLUDE_DIR)
   target_include_directories(aerostab_frei0r_adapter PRIVATE
                              $<TARGET_PROPERTY:aerostab_common,INTERFACE_INCLUDE_DIRECTORIES>)
 
-  add_library(aerostab_frei0r MODULE $<TARGET_OBJECTS:aerostab_frei0r_adapter> ${AEROSTAB_PLUGIN_SOURCES})
+  add_library(aerostab_frei0r MODULE $<TARGET_OBJECTS:aerostab_frei0r_adapter>
+              $<TARGET_OBJECTS:aerostab_plugin_objects>)
   set_target_properties(aerostab_frei0r PROPERTIES
     OUTPUT_NAME aerostab PREFIX ""
-    CXX_VISIBILITY_PRESET hidden VISIBILITY_INLINES_HIDDEN ON
     LIBRARY_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/frei0r-1)
-  target_include_directories(aerostab_frei0r PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/include)
   target_link_libraries(aerostab_frei0r PRIVATE aerostab_core aerostab_common)
   target_link_options(aerostab_frei0r PRIVATE -Wl,--no-undefined)
   # ffmpeg, MLT and GStreamer all search /usr/local/lib/frei0r-1 and /usr/lib/frei0r-1

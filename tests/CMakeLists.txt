@@ -56,18 +56,18 @@ target_compile_definitions(plugin_tests PRIVATE AEROSTAB_PLUGIN_PATH="$<TARGET_F
 add_dependencies(plugin_tests aerostab_plugin)
 gtest_discover_tests(plugin_tests DISCOVERY_TIMEOUT 60)
 
-# The parameter registry, compiled in from the plugin's source, and through the ABI.
-add_executable(param_registry_tests test_param_registry.cpp ${PROJECT_SOURCE_DIR}/plugin/src/param_registry.cpp)
-target_include_directories(param_registry_tests PRIVATE ${PROJECT_SOURCE_DIR}/plugin/src ${PROJECT_SOURCE_DIR}/plugin/include)
-target_link_libraries(param_registry_tests PRIVATE aerostab_core GTest::gtest_main ${CMAKE_DL_LIBS} ${OpenCV_LIBS})
+# The parameter registry, linked in from the plugin's objects, and through the ABI.
+add_executable(param_registry_tests test_param_registry.cpp)
+target_include_directories(param_registry_tests PRIVATE ${PROJECT_SOURCE_DIR}/plugin/src)
+target_link_libraries(param_registry_tests PRIVATE aerostab_plugin_objects GTest::gtest_main ${CMAKE_DL_LIBS} ${OpenCV_LIBS})
 target_compile_definitions(param_registry_tests PRIVATE AEROSTAB_PLUGIN_PATH="$<TARGET_FILE:aerostab_plugin>")
 add_dependencies(param_registry_tests aerostab_plugin)
 gtest_discover_tests(param_registry_tests DISCOVERY_TIMEOUT 60)
 
 # The camera path (core's l1_path, render_plan, zoom) and the plugin's path CSV.
-add_executable(camera_path_tests test_camera_path.cpp ${PROJECT_SOURCE_DIR}/plugin/src/path_csv.cpp)
+add_executable(camera_path_tests test_camera_path.cpp)
 target_include_directories(camera_path_tests PRIVATE ${PROJECT_SOURCE_DIR}/plugin/src)
-target_link_libraries(camera_path_tests PRIVATE aerostab_core GTest::gtest_main)
+target_link_libraries(camera_path_tests PRIVATE aerostab_plugin_objects GTest::gtest_main)
 gtest_discover_tests(camera_path_tests DISCOVERY_TIMEOUT 60)
 
 foreach(sub host eval e2e frei0r)

@@ -9,6 +9,14 @@ target_compile_definitions(e2e_tests PRIVATE
   AEROEVAL_BIN="$<TARGET_FILE:aeroeval>"
   AEROSTAB_SAMPLES_DIR="${PROJECT_SOURCE_DIR}/samples"
   E2E_DIR="${CMAKE_CURRENT_BINARY_DIR}/e2e-data")
-# One process for the whole file, so the clip is generated once.
-add_test(NAME e2e COMMAND e2e_tests)
-set_tests_properties(e2e PROPERTIES TIMEOUT 600 LABELS e2e)
+# One ctest test per TEST, so ctest -j runs them side by side; e2e.setup makes
+# the clip once (a fixture).
+function(aerostab_e2e_test name filter)
+  add_test(NAME e2e.${name} COMMAND e2e_tests --gtest_filter=${filter})
+  set_tests_properties(e2e.${name} PROPERTIES TIMEOUT 300 LABELS e2e ${ARGN})
+endfunction()
+aerostab_e2e_test(setup Setup.ShakyClip FIXTURES_SETUP e2e_clip)
+aerostab_e2e_test(steadier EndToEnd.StabilizedClipKeepsEveryFrameAndIsSteadier FIXTURES_REQUIRED e2e_clip)
+aerostab_e2e_test(replay EndToEnd.SecondPassReplaysTheLogWithOtherSmoothing FIXTURES_REQUIRED e2e_clip)
+aerostab_e2e_test(bad_input EndToEnd.BadLogAndBadParametersFailWithoutOutput FIXTURES_REQUIRED e2e_clip)
+aerostab_e2e_test(scene_cut EndToEnd.SceneCutRestartsThePath)

@@ -46,14 +46,22 @@ std::string dir() {
 
 const std::string kStill = AEROSTAB_SAMPLES_DIR "/aero1.jpg";
 
-// The clip, made once per test run: 400x300, 120 frames at 30 fps, 2.5 px RMS shake, slow pan.
+// The clip: 400x300, 120 frames at 30 fps, 2.5 px RMS shake, slow pan. ctest runs
+// each test in its own process after e2e.setup (Setup.ShakyClip) has made it;
+// a process run on its own makes it when it is missing.
+std::string make_shaky_clip(const std::string& p) {
+    const std::string tmp = p + ".part.mp4";
+    const Cmd r = run(std::string(AEROEVAL_BIN) + " synth --image " + kStill + " -o " + tmp +
+                      " --size 400x300 --frames 120 --fps 30 --seed 11 --quiet");
+    EXPECT_EQ(r.code, 0) << r.out;
+    if (r.code == 0) fs::rename(tmp, p);
+    return p;
+}
+
 const std::string& shaky_clip() {
     static const std::string clip = [] {
         const std::string p = dir() + "/shaky.mp4";
-        const Cmd r = run(std::string(AEROEVAL_BIN) + " synth --image " + kStill + " -o " + p +
-                          " --size 400x300 --frames 120 --fps 30 --seed 11 --quiet");
-        EXPECT_EQ(r.code, 0) << r.out;
-        return p;
+        return fs::exists(p) ? p : make_shaky_clip(p);
     }();
     return clip;
 }
@@ -85,6 +93,13 @@ Shake measure(const std::string& video) {
 std::string aerohost() { return std::string(AEROHOST_BIN) + " -f " + AEROSTAB_PLUGIN + " -q "; }
 
 }  // namespace
+
+TEST(Setup, ShakyClip) {
+    const std::string p = dir() + "/shaky.mp4";
+    fs::remove(p);
+    make_shaky_clip(p);
+    ASSERT_TRUE(fs::exists(p));
+}
 
 TEST(EndToEnd, StabilizedClipKeepsEveryFrameAndIsSteadier) {
     const std::string out = dir() + "/stab.mp4";
