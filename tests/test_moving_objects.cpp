@@ -567,23 +567,26 @@ TEST(CameraMotion, LargeMoverDoesNotDragTheEstimate) {
 // box is tracked while it enters, and its remembered region stays out of the
 // fit even when it holds most of the matches, as long as what remains is
 // spread over the frame (motion_exclusion.hpp). Without detection the box
-// wins. (The same box under a fixed camera is still captured here: see
-// docs/camera_path.md, "Large movers".)
-TEST(CameraMotion, LargeTexturedMoverDoesNotCaptureAPan) {
+// wins.
+SceneSpec large_textured_mover(cv::Point2d pan, double shake_px) {
     SceneSpec s;
     s.seed = 21;
     s.size = {320, 240};
     s.frames = 90;
     s.objects = false;
-    s.camera.shake_px = 1.0;
+    s.camera.shake_px = shake_px;
     s.camera.rot_deg = s.camera.zoom = 0;
-    s.camera.pan = {1.5, 0};
+    s.camera.pan = pan;
     s.large_mover = true;
     s.large_speed = 4.0;
     s.large_enters = true;
     s.large_size = {0.6, 0.67};
     s.world_contrast = 0.5;
-    const Clip c = fixture::make_clip(fixture::world_image(kSamples, 0), s);
+    return s;
+}
+
+TEST(CameraMotion, LargeTexturedMoverDoesNotCaptureAPan) {
+    const Clip c = fixture::make_clip(fixture::world_image(kSamples, 0), large_textured_mover({1.5, 0}, 1.0));
     const ClipRun with = analyse(c, true), without = analyse(c, false);
     std::printf("[ figures  ] large textured mover, pan 1.5 px/frame: camera error mean %.4f, worst %.4f px/frame "
                 "(without detection %.4f, %.4f)\n",
@@ -591,6 +594,30 @@ TEST(CameraMotion, LargeTexturedMoverDoesNotCaptureAPan) {
     EXPECT_LT(with.camera_error, 0.05);
     EXPECT_LT(with.camera_worst, 0.5);
     EXPECT_GT(without.camera_worst, 1.0) << "the clip should capture a plain estimate";
+}
+
+// The same box under a fixed camera: the view must stay put (issue 14: the
+// output moves < 0.5 px). The track's filtered box lags the box while it
+// enters; the detection that measured it is remembered too, so the part the
+// filter has not grown into yet stays out of the fit.
+TEST(CameraMotion, LargeTexturedMoverDoesNotMoveAFixedCamera) {
+    const Clip c = fixture::make_clip(fixture::world_image(kSamples, 0), large_textured_mover({0, 0}, 0.0));
+    const ClipRun with = analyse(c, true), without = analyse(c, false);
+    auto drift = [](const ClipRun& r, cv::Size size) {
+        Similarity view;
+        double mean = 0.0;
+        for (const auto& f : r.log.frames) {
+            view = view.after(f.motion().inverse());
+            mean += corner_distance(view, Similarity(), size.width, size.height);
+        }
+        return mean / std::max<size_t>(1, r.log.frames.size());
+    };
+    const double d = drift(with, c.size), d0 = drift(without, c.size);
+    std::printf("[ figures  ] large textured mover, fixed camera: mean drift %.3f px, worst %.4f px/frame "
+                "(without detection %.3f px)\n", d, with.camera_worst, d0);
+    EXPECT_LT(d, 0.5);
+    EXPECT_LT(with.camera_worst, 0.3);
+    EXPECT_GT(d0, 5.0) << "the clip should capture a plain estimate";
 }
 
 // No camera motion at all, movers everywhere (a large one too): the estimate

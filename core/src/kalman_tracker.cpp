@@ -132,6 +132,7 @@ std::vector<TrackView> MultiTracker::tracks() const {
         v.misses = t.misses;
         v.confirmed = t.confirmed;
         v.measured = t.measured;
+        if (t.measured) v.measurement = t.measurement;
         v.travel = ground_travel(t.ground);
         v.since_keypoints = t.since_keypoints;
         out.push_back(v);

@@ -184,10 +184,16 @@ FrameDetections MovingObjectDetector::process(int64_t index, const Correspondenc
     out.detections = std::move(dets);
     out.tracks = tracker_.tracks();
 
-    // Remembered object regions for the next frame's camera estimate.
+    // Remembered object regions for the next frame's camera estimate: the
+    // track's box and the detection that measured it. The filtered box lags a
+    // large object entering the frame (it grows faster than the size model
+    // follows), and the part it misses must not rejoin the background.
     memory_.clear();
     for (const auto& t : out.tracks)
-        if (t.confirmed || t.hits >= 2) memory_.push_back(t.box);
+        if (t.confirmed || t.hits >= 2) {
+            memory_.push_back(t.box);
+            if (t.measured && t.measurement.area() > 0) memory_.push_back(t.measurement);
+        }
     chains_ = next_chains(m, cur, A, sc.flag);
     return out;
 }

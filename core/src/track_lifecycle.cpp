@@ -15,6 +15,7 @@ void MultiTracker::measure(Track& t, const TrackDetection* d) {
     }
     correct(t, *d);
     t.measured = true;
+    t.measurement = d->box;
     ++t.hits;
     t.misses = 0;
     if (d->keypoints) t.scan_born = false;

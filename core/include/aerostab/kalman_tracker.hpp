@@ -140,6 +140,7 @@ struct TrackView {
     int misses = 0;     // consecutive
     bool confirmed = false;
     bool measured = false;  // had a detection this frame
+    cv::Rect2d measurement;  // that detection's box (empty when not measured)
     int since_keypoints = 0;  // frames since the last detection from keypoints
     double travel = 0.0;    // ground distance between the start and the end so far (see travel())
 };
@@ -176,6 +177,7 @@ private:
         Mat6 P;
         int hits = 0, misses = 0;
         bool confirmed = false, measured = false;
+        cv::Rect2d measurement;  // the box of this frame's detection
         int since_keypoints = 0;
         int occluded = 0;  // consecutive frames inside a merged detection
         std::optional<int64_t> last_occluded;  // the last frame it was
