@@ -145,6 +145,39 @@ TEST(MultiTracker, OneIdThroughCameraMotionAndShortMisses) {
     EXPECT_TRUE(done[0].points[40].measured);
 }
 
+// A large settled track (a truck, 200 x 150 px, 4 px/frame) with a young
+// track on something static inside its box: the truck's detection covers
+// both, and used to make the truck coast (no settled velocity to tell the two
+// apart) through its own detections until the young one ended. It keeps taking them, and reports the
+// detection that measured it (the motion exclusion remembers it).
+TEST(MultiTracker, LargeSettledTrackKeepsItsDetectionOverAYoungTrackInside) {
+    TrackerParams p;
+    MultiTracker t(p);
+    const cv::Matx23d still(1, 0, 0, 0, 1, 0);
+    for (int k = 0; k < 60; ++k) {
+        t.predict(k, still, k > 0);
+        const double x = 150 + 4.0 * k;
+        std::vector<TrackDetection> d{det_at(x, 200, 200, 150)};
+        d[0].has_velocity = true;
+        d[0].velocity = {4.0, 0.0};
+        d[0].keypoints = true;
+        // Something static the truck passes over, seen on its own for three
+        // frames: a confirmed track of 3 hits that then lives on unmeasured.
+        if (k >= 20 && k < 23) d.push_back(det_at(380, 210, 8, 6));
+        t.update(d);
+        if (k < 20) continue;
+        bool found = false;
+        for (const auto& v : t.tracks())
+            if (v.box.width > 100) {
+                found = true;
+                EXPECT_TRUE(v.measured) << k;
+                EXPECT_EQ(v.measurement, d[0].box) << k;
+                EXPECT_NEAR(v.box.x + 0.5 * v.box.width, x, 5.0) << k;
+            }
+        EXPECT_TRUE(found) << k;
+    }
+}
+
 TEST(MultiTracker, EndsAfterMaxMissesAndNeverReusesIds) {
     TrackerParams p;
     p.max_misses = 5;

@@ -37,17 +37,25 @@ MultiTracker::Crossings MultiTracker::find_crossings(const std::vector<TrackDete
                     c.merged[j] = 1;
     // Unless one of them dominates it: a vehicle with a person beside it is
     // still the vehicle's detection (box at least 3x each other's, the
-    // detection at most 2x its own, each other track settled, >= velocity_gate_hits
-    // hits, and moving clearly otherwise). That one is corrected, the others coast.
+    // detection at most 2x its own, each other track either settled, >=
+    // velocity_gate_hits hits, and moving clearly otherwise, or not settled
+    // yet while this one is). That one is corrected, the others coast. A
+    // young track inside a large settled one cannot stop it: it would coast
+    // through its own detection for 2 x max_misses frames.
     for (int j = 0; j < nd; ++j) {
         if (!c.merged[j]) continue;
         for (int i : covering[j]) {
-            const double a = box_of(live_[i]).area();
+            const Track& big = live_[i];
+            const double a = box_of(big).area();
             bool dom = dets[j].box.area() <= 2.0 * a;
-            for (int o : covering[j])
-                dom = dom && (o == i || (box_of(live_[o]).area() * 3.0 <= a &&
-                                         moving_apart(live_[i].x.segment<2>(2), live_[o].x.segment<2>(2)) &&
-                                         live_[o].hits >= p_.velocity_gate_hits));
+            for (int o : covering[j]) {
+                if (o == i) continue;
+                const Track& other = live_[o];
+                const bool settled = other.hits >= p_.velocity_gate_hits;
+                dom = dom && box_of(other).area() * 3.0 <= a &&
+                      (settled ? moving_apart(big.x.segment<2>(2), other.x.segment<2>(2))
+                               : big.hits >= p_.velocity_gate_hits);
+            }
             if (dom) c.dominant[j] = i;
         }
     }
