@@ -38,7 +38,6 @@ struct V3 {
     float x, y, z;
 };
 inline V3 operator+(V3 a, V3 b) { return {a.x + b.x, a.y + b.y, a.z + b.z}; }
-inline V3 operator-(V3 a, V3 b) { return {a.x - b.x, a.y - b.y, a.z - b.z}; }
 inline V3 operator*(float s, V3 a) { return {s * a.x, s * a.y, s * a.z}; }
 inline float dot(V3 a, V3 b) { return a.x * b.x + a.y * b.y + a.z * b.z; }
 inline V3 normalise(V3 a) {

@@ -224,15 +224,23 @@ TEST(Setup, Clips) {
     fs::create_directories(kShared);
     const std::string d = kShared;
     const std::string synth = std::string(AEROEVAL_BIN) + " synth --quiet --preset veryfast ";
-    RUN_OK(d, "synth-clip", synth + "--image " + q(kStill) + " -o " + q(kClip) + " --size 320x240 --frames 90 --seed 1");
-    RUN_OK(d, "synth-odd", synth + "--image " + q(kStill) + " -o " + q(kOdd) + " --size 208x160 --frames 45 --seed 3");
+    const auto clip_args = [](int w, int h, int frames) {
+        return " --size " + std::to_string(w) + "x" + std::to_string(h) + " --frames " + std::to_string(frames);
+    };
+    RUN_OK(d, "synth-clip", synth + "--image " + q(kStill) + " -o " + q(kClip) + clip_args(kW, kH, kFrames) + " --seed 1");
+    RUN_OK(d, "synth-odd",
+           synth + "--image " + q(kStill) + " -o " + q(kOdd) + clip_args(kOddW, kOddH, kOddFrames) + " --seed 3");
     RUN_OK(d, "synth-stale",
-           synth + "--image " + q(kStaleStill) + " -o " + q(kStale) + " --size 320x240 --frames 45 --seed 2");
+           synth + "--image " + q(kStaleStill) + " -o " + q(kStale) + clip_args(kW, kH, kStaleFrames) + " --seed 2");
     RUN_OK(d, "synth-small",
-           synth + "--image " + q(kStill) + " -o " + q(kSmall) + " --size 160x120 --frames 15 --seed 4");
-    RUN_OK(d, "synth-movers",
-           synth + "--image " + q(kStill) + " -o " + q(kMovers) + " --size 320x240 --frames 90 --seed 5 --vehicles 3");
-    for (const auto& [clip, name] : {std::pair{kClip, std::string("clip")}, std::pair{kOdd, std::string("odd")}}) {
+           synth + "--image " + q(kStill) + " -o " + q(kSmall) + clip_args(kSmallW, kSmallH, kSmallFrames) + " --seed 4");
+    RUN_OK(d, "synth-movers", synth + "--image " + q(kStill) + " -o " + q(kMovers) + clip_args(kW, kH, kFrames) +
+                                  " --seed 5 --vehicles 3");
+    for (const auto& input : {std::pair{kClip, std::string("clip")}, std::pair{kOdd, std::string("odd")}}) {
+        // References, not a structured binding: RUN_OK's lambda captures them, and
+        // C++17 cannot capture a binding (clang rejects it; gcc allows it as C++20 does).
+        const std::string& clip = input.first;
+        const std::string& name = input.second;
         const std::string out = kShared + "/" + name + ".aerohost.mp4";
         RUN_OK(d, "aerohost-" + name,
                std::string(AEROHOST_BIN) + " -f " + q(ABI_PLUGIN) + " " + q(clip) + " -o " + q(out) +
@@ -410,7 +418,7 @@ void check_bad_logs(const HostCase& h) {
     const std::vector<Case> cases = {
         {"missing", d + "/no-such.log", "cannot read the log " + d + "/no-such.log: No such file or directory"},
         {"other-clip", stale, "does not look like frame 0 analysed in pass 1"},
-        {"other-size", small, "160x120"},
+        {"other-size", small, std::to_string(kSmallW) + "x" + std::to_string(kSmallH)},
     };
     for (const auto& c : cases) {
         SCOPED_TRACE(h.name + " pass 2 with log: " + c.name);
