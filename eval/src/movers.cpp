@@ -15,7 +15,9 @@ constexpr double kDeg = M_PI / 180.0;
 // A random point well inside the intended view of frame t (10% margin).
 cv::Point2d pointInView(const SynthPath& path, int t, Rng& rng, double margin = 0.1) {
     const cv::Size f = path.frame_size;
-    const cv::Point2d q(rng.uniform(margin, 1 - margin) * (f.width - 1), rng.uniform(margin, 1 - margin) * (f.height - 1));
+    const double v = rng.uniform(margin, 1 - margin);  // y first: see rng.hpp (draw order)
+    const double u = rng.uniform(margin, 1 - margin);
+    const cv::Point2d q(u * (f.width - 1), v * (f.height - 1));
     return apply(path.intended[t].inv(), q);
 }
 
@@ -97,10 +99,12 @@ void Planner::planMovers(int count, ObjectKind kind) {
         m.speed = veh ? rng.uniform(cfg.vehicle_speed_lo, cfg.vehicle_speed_hi)
                       : rng.uniform(cfg.person_speed_lo, cfg.person_speed_hi);
         const double u_stop = rng.uniform(), u_curve = rng.uniform();
-        const double curv = rng.uniform(veh ? 1.0 / 600 : 1.0 / 200, veh ? 1.0 / 150 : 1.0 / 40) *
-                            (rng.uniform() < 0.5 ? -1.0 : 1.0);
-        const double t_lo = rng.uniform(), dt = rng.uniform(8.0, 30.0) * (rng.uniform() < 0.5 ? -1 : 1);
-        const double turn = (rng.uniform() < 0.5 ? 90.0 : -90.0) * kDeg + rng.normal(0.0, veh ? 4.0 : 15.0) * kDeg;
+        // One draw per declarator (rng.hpp, draw order).
+        const double curv_abs = rng.uniform(veh ? 1.0 / 600 : 1.0 / 200, veh ? 1.0 / 150 : 1.0 / 40),
+                     curv = curv_abs * (rng.uniform() < 0.5 ? -1.0 : 1.0);
+        const double t_lo = rng.uniform(), dt_abs = rng.uniform(8.0, 30.0), dt = dt_abs * (rng.uniform() < 0.5 ? -1 : 1);
+        const double turn_side = (rng.uniform() < 0.5 ? 90.0 : -90.0) * kDeg,
+                     turn = turn_side + rng.normal(0.0, veh ? 4.0 : 15.0) * kDeg;
         const int stop_len = int(rng.uniform(40.0, 100.0));
         if (second) {
             m.p = partner.p;

@@ -295,17 +295,22 @@ std::vector<PoseD> intendedPoses(const Scene3DConfig& cfg, const Layout& W, Rng&
     const cv::Point2d centre = W.fromGrid({0.0, 0.0});
     if (cfg.kind == Scene3DKind::Forward) {
         // Along the streets, 8-25 degrees off so that the view is not symmetric.
-        const double yaw = W.ga + (lay.uniform() < 0.5 ? -1 : 1) * lay.uniform(8, 25) * kDeg + (lay.uniform() < 0.5 ? 0 : M_PI);
+        // One draw per declarator: see rng.hpp (draw order).
+        const double side = lay.uniform() < 0.5 ? -1 : 1, off = lay.uniform(8, 25) * kDeg,
+                     back = lay.uniform() < 0.5 ? 0 : M_PI;
+        const double yaw = W.ga + side * off + back;
         const cv::Point2d h(std::cos(yaw), std::sin(yaw));
         const double reach = cfg.altitude * std::tan(pitch);  // ground distance to the frame centre's point
-        const cv::Point2d mid = centre + cv::Point2d(lay.uniform(-60, 60), lay.uniform(-60, 60));
+        const double my = lay.uniform(-60, 60), mx = lay.uniform(-60, 60);  // y first (rng.hpp)
+        const cv::Point2d mid = centre + cv::Point2d(mx, my);
         for (int k = 0; k < n; ++k) {
             const cv::Point2d c = mid - reach * h + (k - 0.5 * (n - 1)) * cfg.speed * h;
             ip[k] = {cv::Vec3d(c.x, c.y, cfg.altitude), yaw, pitch, 0.0};
         }
     } else if (cfg.kind == Scene3DKind::Orbit) {
         const double a0 = lay.uniform(0, 360) * kDeg, dir = lay.uniform() < 0.5 ? -1 : 1;
-        const cv::Point2d target = centre + cv::Point2d(lay.uniform(-40, 40), lay.uniform(-40, 40));
+        const double ty = lay.uniform(-40, 40), tx = lay.uniform(-40, 40);  // y first (rng.hpp)
+        const cv::Point2d target = centre + cv::Point2d(tx, ty);
         const double p_orbit = std::atan2(cfg.orbit_radius, cfg.altitude);
         for (int k = 0; k < n; ++k) {
             const double a = a0 + dir * cfg.orbit_rate_deg * kDeg * (k - 0.5 * (n - 1));
@@ -315,8 +320,8 @@ std::vector<PoseD> intendedPoses(const Scene3DConfig& cfg, const Layout& W, Rng&
     } else {
         const double yaw = lay.uniform(0, 360) * kDeg;
         const cv::Point2d h(std::cos(yaw), std::sin(yaw));
-        const cv::Point2d c0 = centre + cv::Point2d(lay.uniform(-50, 50), lay.uniform(-50, 50)) -
-                               cfg.altitude * std::tan(pitch) * h;
+        const double cy = lay.uniform(-50, 50), cx = lay.uniform(-50, 50);  // y first (rng.hpp)
+        const cv::Point2d c0 = centre + cv::Point2d(cx, cy) - cfg.altitude * std::tan(pitch) * h;
         // Wind sway: slow (0.04-0.15 Hz) drift, part of the intended path (a
         // stabilizer should not fight it); it is what makes parallax here.
         Rng srng(mixSeed(cfg.seed, 31002));
@@ -493,7 +498,9 @@ private:
         p.cx = float(c.x), p.cy = float(c.y), p.cz = float(cz);
         p.r = float(crown), p.rz = float(rz);
         const float g = float(r.uniform(0.8, 1.15));
-        p.colour = cv::Vec3f(float(r.uniform(30, 55)), float(r.uniform(95, 125)) * g, float(r.uniform(35, 70)));
+        // Red, green, then blue drawn (rng.hpp, draw order).
+        const float red = float(r.uniform(35, 70)), green = float(r.uniform(95, 125)) * g, blue = float(r.uniform(30, 55));
+        p.colour = cv::Vec3f(blue, green, red);
         p.seed = float(r.uniform(0, 100));
         W.prims.push_back(p);
 
@@ -518,7 +525,9 @@ private:
         const int nt = int(r.uniform(6, 13));
         for (int t = 0; t < nt; ++t) {
             const double crown = r.uniform(6, 11);
-            const cv::Point2d q(bu0 + r.uniform(crown + 2, inner - crown - 2), bv0 + r.uniform(crown + 2, inner - crown - 2));
+            const double v = r.uniform(crown + 2, inner - crown - 2);  // v first (rng.hpp)
+            const double u = r.uniform(crown + 2, inner - crown - 2);
+            const cv::Point2d q(bu0 + u, bv0 + v);
             bool clear = true;
             for (const auto& tr : taken) clear = clear && !tr.contains(q);
             if (!clear) continue;
@@ -542,7 +551,8 @@ private:
                 const cv::Point2d q(bu0 + setback + (a + 0.5) * cell_u, bv0 + setback + (b + 0.5) * cell_v);
                 double ang = 0;
                 if (r.uniform() < 0.2) {
-                    ang = r.uniform(4, 12) * kDeg * (r.uniform() < 0.5 ? -1 : 1);
+                    ang = r.uniform(4, 12) * kDeg;
+                    if (r.uniform() < 0.5) ang = -ang;
                     const double ca = std::cos(ang), sa = std::abs(std::sin(ang));
                     const double k = std::min(hu / (hu * ca + hv * sa), hv / (hu * sa + hv * ca));
                     hu *= k, hv *= k;
@@ -550,9 +560,12 @@ private:
                 const double height = 20 + 100 * std::pow(r.uniform(), 1.6);
                 const cv::Point2d c = W.fromGrid(q);
                 const int owner = addStructure(StructureInfo::Building, height, c);
-                const cv::Vec3f paint = kWallPaints[int(r.uniform() * 8) % 8] * float(r.uniform(0.85, 1.1));
+                // The shade before the paint, the tint's last channel first (rng.hpp, draw order).
+                const float shade = float(r.uniform(0.85, 1.1));
+                const cv::Vec3f paint = kWallPaints[int(r.uniform() * 8) % 8] * shade;
                 Prim* p = boxPrim(owner, Look::Building, c, hu, hv, W.ga + ang, 0, height, paint);
-                p->tint = cv::Vec3f(float(r.uniform(0.8, 1.15)), float(r.uniform(0.8, 1.1)), float(r.uniform(0.8, 1.15)));
+                const float t2 = float(r.uniform(0.8, 1.15)), t1 = float(r.uniform(0.8, 1.1)), t0 = float(r.uniform(0.8, 1.15));
+                p->tint = cv::Vec3f(t0, t1, t2);
                 p->ox = float(r.uniform(-2000, 2000)), p->oy = float(r.uniform(-2000, 2000));
                 p->floor_h = float(r.uniform(8.5, 11.5));
                 p->bay = float(r.uniform(6.5, 10));
@@ -644,7 +657,9 @@ private:
     int next_id = 1;
 
     cv::Point2d pointInView(int t) {
-        const cv::Point2d q(rng.uniform(0.15, 0.85) * (fs.width - 1), rng.uniform(0.3, 0.9) * (fs.height - 1));
+        const double v = rng.uniform(0.3, 0.9);  // y first (rng.hpp, draw order)
+        const double u = rng.uniform(0.15, 0.85);
+        const cv::Point2d q(u * (fs.width - 1), v * (fs.height - 1));
         cv::Point2d g;
         groundPoint(intended_[t], q, g);
         return W.toGrid(g);
@@ -701,7 +716,7 @@ private:
                 m = Plan();
                 m.speed = rng.uniform(mc.vehicle_speed_lo, mc.vehicle_speed_hi);
                 const double u_stop = rng.uniform(), t_lo = rng.uniform();
-                const double dt = rng.uniform(8.0, 30.0) * (rng.uniform() < 0.5 ? -1 : 1);
+                const double dt_abs = rng.uniform(8.0, 30.0), dt = dt_abs * (rng.uniform() < 0.5 ? -1 : 1);
                 const int stop_len = int(rng.uniform(40.0, 100.0));
                 if (second) {
                     // The cross street through the partner's intersection.
@@ -772,7 +787,9 @@ private:
             m.stop_len = int(rng.uniform(40.0, 100.0));
             m.anchor = std::clamp(int(m.stops ? (0.1 + 0.4 * t_lo) * n : (0.2 + 0.6 * t_lo) * n), 0, n - 1);
             // Sidewalks: either side of the street.
-            m.p = snap(pointInView(m.anchor), (rng.uniform() < 0.5 ? 1 : -1) * kWalkOffset, m.dir, rng);
+            // The side before the point (rng.hpp, draw order).
+            const double side = rng.uniform() < 0.5 ? 1 : -1;
+            m.p = snap(pointInView(m.anchor), side * kWalkOffset, m.dir, rng);
             integrate(m, o);
             const double d = rng.uniform(mc.person_size_lo, mc.person_size_hi);
             o.width = d / s0;
@@ -1146,7 +1163,8 @@ World3D::World3D(const cv::Mat& still, const Scene3DConfig& cfg) : cfg_(cfg), im
     W.ga = lay.uniform(-15.0, 15.0) * kDeg;
     W.gc = std::cos(W.ga), W.gs = std::sin(W.ga);
     const cv::Point2d still_c((still.cols - 1) * 0.5, (still.rows - 1) * 0.5);
-    W.go = still_c + cv::Point2d(lay.uniform(0, kPitch), lay.uniform(0, kPitch));
+    const double go_y = lay.uniform(0, kPitch), go_x = lay.uniform(0, kPitch);  // y first (rng.hpp)
+    W.go = still_c + cv::Point2d(go_x, go_y);
     const double sun_az = lay.uniform(0, 360) * kDeg, sun_el = lay.uniform(35, 60) * kDeg;
     W.sun_dir = cv::Vec3f(float(std::cos(sun_el) * std::cos(sun_az)), float(std::cos(sun_el) * std::sin(sun_az)),
                           float(std::sin(sun_el)));

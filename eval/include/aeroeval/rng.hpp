@@ -4,6 +4,13 @@
 // distribution / std::normal_distribution are not (their algorithms differ
 // between standard libraries), so the distributions are implemented here:
 // the same seed gives the same numbers with any compiler and library.
+//
+// Draw order: two draws in one expression (the arguments of a call or a
+// constructor, the operands of + or *) are unsequenced in C++, and gcc and
+// clang evaluate call arguments in opposite orders, so each draw is a
+// declarator or a statement of its own. Where a point is drawn y before x (or
+// a colour's last channel first), that is the order gcc gave those arguments
+// when the scenes were made: kept, so that each seed still gives its clip.
 #pragma once
 
 #include <cstdint>
