@@ -62,12 +62,17 @@ Scene make_scene(const View& a, const View& b, double max_height, int movers, cv
     const cv::Matx33d H = ground_homography(a, b);
     Scene s;
     for (int i = 0; i < 400 + movers; ++i) {
-        cv::Vec3d X(ux(rng), uy(rng), 0);
+        // One draw per declarator, y before x: the order gcc took them in as
+        // constructor arguments (unsequenced; clang takes the other).
+        const double y = uy(rng), x = ux(rng);
+        cv::Vec3d X(x, y, 0);
         int kind = 0;
         if (i >= 400) kind = 2;
         else if (max_height > 0 && u01(rng) < 0.4) kind = 1, X[2] = uh(rng);
-        const cv::Point2d pa = a.project(X) + cv::Point2d(n(rng), n(rng));
-        const cv::Point2d pb = b.project(kind == 2 ? X + mover_shift : X) + cv::Point2d(n(rng), n(rng));
+        const double ay = n(rng), ax = n(rng);
+        const cv::Point2d pa = a.project(X) + cv::Point2d(ax, ay);
+        const double by = n(rng), bx = n(rng);
+        const cv::Point2d pb = b.project(kind == 2 ? X + mover_shift : X) + cv::Point2d(bx, by);
         s.warped.push_back(apply(H, pa));
         s.cur.push_back(pb);
         s.kind.push_back(kind);

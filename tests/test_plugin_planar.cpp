@@ -37,9 +37,14 @@ struct Clip {
         cv::RNG rng(seed);
         rng.fill(world, cv::RNG::UNIFORM, 0, 255);
         cv::GaussianBlur(world, world, cv::Size(0, 0), 2.0);
-        for (int i = 0; i < 160; ++i)
-            cv::circle(world, {rng.uniform(0, 520), rng.uniform(0, 400)}, rng.uniform(3, 15),
-                       cv::Scalar(rng.uniform(0, 255), rng.uniform(0, 255), rng.uniform(0, 255)), -1);
+        for (int i = 0; i < 160; ++i) {
+            // One draw per declarator, in gcc's order of the former cv::circle
+            // arguments (textured_world.hpp): call arguments are unsequenced.
+            const int c2 = rng.uniform(0, 255), c1 = rng.uniform(0, 255), c0 = rng.uniform(0, 255);
+            const int radius = rng.uniform(3, 15);
+            const int x = rng.uniform(0, 520), y = rng.uniform(0, 400);
+            cv::circle(world, {x, y}, radius, cv::Scalar(c0, c1, c2), -1);
+        }
         cv::GaussianBlur(world, world, cv::Size(0, 0), 1.0);
     }
     cv::Mat frame(int k) const {

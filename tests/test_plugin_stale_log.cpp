@@ -28,9 +28,14 @@ cv::Mat world_frame(int seed, int k) {
     cv::RNG rng(seed);
     rng.fill(world, cv::RNG::UNIFORM, 0, 255);
     cv::GaussianBlur(world, world, cv::Size(0, 0), 2.0);
-    for (int i = 0; i < 40; ++i)
-        cv::circle(world, {rng.uniform(0, W + 40), rng.uniform(0, H + 40)}, rng.uniform(3, 12),
-                   cv::Scalar(rng.uniform(0, 255), rng.uniform(0, 255), rng.uniform(0, 255)), -1);
+    for (int i = 0; i < 40; ++i) {
+        // One draw per declarator, in gcc's order of the former cv::circle
+        // arguments (textured_world.hpp): call arguments are unsequenced.
+        const int c2 = rng.uniform(0, 255), c1 = rng.uniform(0, 255), c0 = rng.uniform(0, 255);
+        const int radius = rng.uniform(3, 12);
+        const int x = rng.uniform(0, W + 40), y = rng.uniform(0, H + 40);
+        cv::circle(world, {x, y}, radius, cv::Scalar(c0, c1, c2), -1);
+    }
     // Other worlds are darker too: blurred noise alone has the same block means everywhere.
     if (seed != 1) world.convertTo(world, -1, 0.5, 10.0 * seed);
     cv::Mat out;

@@ -37,13 +37,18 @@ TEST(Ransac, RecoversSimilarityWithNoiseAndOutliers) {
     std::vector<cv::Point2d> src, dst;
     std::vector<bool> planted_inlier;
     for (int i = 0; i < n; ++i) {
-        const cv::Point2d p(ux(rng), uy(rng));
+        // One draw per declarator, y before x: the order gcc took them in as
+        // call arguments (unsequenced; clang takes the other).
+        const double py = uy(rng), px = ux(rng);
+        const cv::Point2d p(px, py);
         src.push_back(p);
         if (i % 5 < 2) {  // 40% outliers, displaced far beyond the threshold
-            dst.emplace_back(ux(rng), uy(rng));
+            const double oy = uy(rng), ox = ux(rng);
+            dst.emplace_back(ox, oy);
             planted_inlier.push_back(false);
         } else {
-            dst.push_back(truth.apply(p) + cv::Point2d(noise(rng), noise(rng)));
+            const double ny = noise(rng), nx = noise(rng);
+            dst.push_back(truth.apply(p) + cv::Point2d(nx, ny));
             planted_inlier.push_back(true);
         }
     }

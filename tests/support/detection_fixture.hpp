@@ -174,11 +174,18 @@ struct SceneSpec {
 
 inline cv::Scalar random_colour(cv::RNG& rng) {
     // Saturated or grey, bright or dark: contrast against typical ground.
+    // One draw per declarator, the last channel first: draws in one call's
+    // arguments are unsequenced (gcc and clang take them in opposite orders);
+    // this is the order gcc gave them when the clips were tuned.
+    const auto bgr = [&rng](int b_lo, int b_hi, int g_lo, int g_hi, int r_lo, int r_hi) {
+        const int r = rng.uniform(r_lo, r_hi), g = rng.uniform(g_lo, g_hi), b = rng.uniform(b_lo, b_hi);
+        return cv::Scalar(b, g, r);
+    };
     const int mode = rng.uniform(0, 4);
-    if (mode == 0) return cv::Scalar(rng.uniform(200, 245), rng.uniform(200, 245), rng.uniform(200, 245));
-    if (mode == 1) return cv::Scalar(rng.uniform(20, 50), rng.uniform(20, 50), rng.uniform(20, 50));
-    if (mode == 2) return cv::Scalar(rng.uniform(20, 60), rng.uniform(20, 60), rng.uniform(150, 230));
-    return cv::Scalar(rng.uniform(140, 220), rng.uniform(60, 120), rng.uniform(20, 60));
+    if (mode == 0) return bgr(200, 245, 200, 245, 200, 245);
+    if (mode == 1) return bgr(20, 50, 20, 50, 20, 50);
+    if (mode == 2) return bgr(20, 60, 20, 60, 150, 230);
+    return bgr(140, 220, 60, 120, 20, 60);
 }
 
 inline Clip make_clip(const cv::Mat& world, const SceneSpec& s) {
@@ -206,7 +213,9 @@ inline Clip make_clip(const cv::Mat& world, const SceneSpec& s) {
         const double sp = kind == Kind::Parked ? 0.0 : rng.uniform(speed_lo, speed_hi);
         o.velocity = cv::Point2d(std::cos(ang), std::sin(ang)) * sp;
         // Through a point well inside the mid-clip view at a random time.
-        const cv::Point2d through(mid.x + rng.uniform(-0.7, 0.7) * hw, mid.y + rng.uniform(-0.7, 0.7) * hh);
+        // y drawn first (see random_colour: the order the clips were tuned with).
+        const double ty = rng.uniform(-0.7, 0.7), tx = rng.uniform(-0.7, 0.7);
+        const cv::Point2d through(mid.x + tx * hw, mid.y + ty * hh);
         const double t0 = kind == Kind::Parked ? 0.0 : rng.uniform(0.25, 0.75) * n;
         o.start = through - o.velocity * t0;
         if (kind == Kind::Person) {
