@@ -13,21 +13,25 @@ endif()
 add_compile_options(-Wall -Wextra)
 
 option(AEROSTAB_SANITIZE "Build with AddressSanitizer + UndefinedBehaviorSanitizer" OFF)
-if(AEROSTAB_SANITIZE)
+# libFuzzer targets (fuzz/, scripts/fuzz.sh): clang only. Every library gets
+# coverage instrumentation and ASan+UBSan; only the fuzz_* executables link
+# libFuzzer's main. make sanitize and make fuzz share one clang build with both
+# options ON (scripts/sanitized_build.sh): the suite and the fuzz targets run
+# the same instrumented objects, compiled once.
+option(AEROSTAB_FUZZ "Build the libFuzzer targets in fuzz/ (clang only)" OFF)
+if(AEROSTAB_FUZZ AND NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
+  message(FATAL_ERROR "AEROSTAB_FUZZ needs clang (configure with CC=clang CXX=clang++)")
+endif()
+# AEROSTAB_WITH_SANITIZERS: the code is built with ASan + UBSan (either option);
+# plugin/ and tests/ adapt the links and the host tests to it.
+set(AEROSTAB_WITH_SANITIZERS OFF)
+if(AEROSTAB_SANITIZE OR AEROSTAB_FUZZ)
+  set(AEROSTAB_WITH_SANITIZERS ON)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
   add_link_options(-fsanitize=address,undefined)
 endif()
-
-# libFuzzer targets (fuzz/, scripts/fuzz.sh): clang only, in a build directory of
-# their own. Every library gets coverage instrumentation and ASan+UBSan; only
-# the fuzz_* executables link libFuzzer's main.
-option(AEROSTAB_FUZZ "Build the libFuzzer targets in fuzz/ (clang only)" OFF)
 if(AEROSTAB_FUZZ)
-  if(NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
-    message(FATAL_ERROR "AEROSTAB_FUZZ needs clang (configure with CC=clang CXX=clang++)")
-  endif()
-  add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
-  add_link_options(-fsanitize=address,undefined)
+  add_compile_options(-fsanitize=fuzzer-no-link)
 endif()
 
 option(AEROSTAB_BUILD_TESTS "Build the test suite" ON)

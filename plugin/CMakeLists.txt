@@ -17,7 +17,17 @@ set_target_properties(aerostab_plugin PROPERTIES
 target_include_directories(aerostab_plugin PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(aerostab_plugin PRIVATE aerostab_core aerostab_common)
 # Resolve everything at link time: a missing symbol must fail the build, not the host's dlopen.
-target_link_options(aerostab_plugin PRIVATE -Wl,--no-undefined)
+# Not with clang's sanitizers: clang links its ASan/UBSan runtime (and the coverage
+# callbacks of -fsanitize=fuzzer-no-link) statically into executables only and leaves
+# a shared object's __asan_*, __ubsan_* and __sanitizer_cov_* undefined, to be bound
+# at load time to the runtime the executable exports (aerohost, the tests) or to the
+# preloaded libclang_rt.asan-x86_64.so (ffmpeg, melt, gst-launch: tests/frei0r).
+# gcc links libasan.so/libubsan.so into the module itself, so it keeps the check.
+set(AEROSTAB_MODULE_LINK_OPTIONS -Wl,--no-undefined)
+if(AEROSTAB_WITH_SANITIZERS AND CMAKE_CXX_COMPILER_ID MATCHES "Clang")
+  set(AEROSTAB_MODULE_LINK_OPTIONS "")
+endif()
+target_link_options(aerostab_plugin PRIVATE ${AEROSTAB_MODULE_LINK_OPTIONS})
 
 # Header-only target for hosts: the ABI header and nothing else.
 add_library(aerostab_plugin_abi INTERFACE)
@@ -48,7 +58,7 @@ if(AEROSTAB_BUILD_FREI0R AND AEROSTAB_FREI0R_INCLUDE_DIR)
     OUTPUT_NAME aerostab PREFIX ""
     LIBRARY_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/frei0r-1)
   target_link_libraries(aerostab_frei0r PRIVATE aerostab_core aerostab_common)
-  target_link_options(aerostab_frei0r PRIVATE -Wl,--no-undefined)
+  target_link_options(aerostab_frei0r PRIVATE ${AEROSTAB_MODULE_LINK_OPTIONS})
   # ffmpeg, MLT and GStreamer all search /usr/local/lib/frei0r-1 and /usr/lib/frei0r-1
   # (not the multiarch libdir), or the directories in FREI0R_PATH.
   set(AEROSTAB_FREI0R_INSTALL_DIR "lib/frei0r-1" CACHE STRING

@@ -20,22 +20,38 @@ foreach(_p AEROSTAB_MELT AEROSTAB_GST_LAUNCH AEROSTAB_GST_INSPECT)
   endif()
 endforeach()
 
-# Under AEROSTAB_SANITIZE the filter is instrumented but ffmpeg, melt and
-# GStreamer are not: the ASan runtime must come first in the process, so the
-# host commands preload it (and UBSan's). Leak checking is off in those
-# processes only: LSan would report the hosts' own exit-time allocations and
-# fail them; our code's leaks are caught by the ABI and core tests.
+# Built with the sanitizers (make sanitize: AEROSTAB_SANITIZE, AEROSTAB_FUZZ), the
+# filter is instrumented but ffmpeg, melt and GStreamer are not: the ASan runtime
+# must come first in the process, so the host commands preload it. gcc's runtimes
+# are libasan.so and libubsan.so (the module needs both); clang's is the one
+# shared libclang_rt.asan-<arch>.so, which also carries UBSan's handlers (and the
+# coverage callbacks of -fsanitize=fuzzer-no-link): clang links its runtime
+# statically into executables and leaves the module's references to the process.
+# Leak checking is off in those processes only: LSan would report the hosts' own
+# exit-time allocations and fail them; our code's leaks are caught by the ABI and
+# core tests.
 set(_host_cmd_prefix "")
-if(AEROSTAB_SANITIZE)
-  if(NOT CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
-    message(WARNING "tests/frei0r: preloading the sanitizer runtimes into the hosts is set up for gcc only")
+if(AEROSTAB_WITH_SANITIZERS)
+  if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
+    set(_sanitizer_runtimes libasan.so libubsan.so)
+  elseif(CMAKE_CXX_COMPILER_ID MATCHES "Clang")
+    set(_sanitizer_runtimes libclang_rt.asan-${CMAKE_SYSTEM_PROCESSOR}.so)
+  else()
+    message(FATAL_ERROR "tests/frei0r: no sanitizer runtime to preload known for ${CMAKE_CXX_COMPILER_ID}")
   endif()
-  execute_process(COMMAND ${CMAKE_CXX_COMPILER} -print-file-name=libasan.so
-                  OUTPUT_VARIABLE _asan_rt OUTPUT_STRIP_TRAILING_WHITESPACE)
-  execute_process(COMMAND ${CMAKE_CXX_COMPILER} -print-file-name=libubsan.so
-                  OUTPUT_VARIABLE _ubsan_rt OUTPUT_STRIP_TRAILING_WHITESPACE)
+  set(_preload "")
+  foreach(_rt ${_sanitizer_runtimes})
+    execute_process(COMMAND ${CMAKE_CXX_COMPILER} -print-file-name=${_rt}
+                    OUTPUT_VARIABLE _rt_path OUTPUT_STRIP_TRAILING_WHITESPACE)
+    # -print-file-name echoes the bare name when it finds no such file.
+    if(NOT IS_ABSOLUTE "${_rt_path}" OR NOT EXISTS "${_rt_path}")
+      message(FATAL_ERROR "tests/frei0r: ${CMAKE_CXX_COMPILER} has no ${_rt} to preload into the hosts")
+    endif()
+    list(APPEND _preload "${_rt_path}")
+  endforeach()
+  list(JOIN _preload ":" _preload)
   # $ASAN_OPTIONS is the shell's at run time (make sanitize sets log_path); detect_leaks=0 last wins.
-  set(_host_cmd_prefix "env LD_PRELOAD=${_asan_rt}:${_ubsan_rt} ASAN_OPTIONS=$ASAN_OPTIONS:detect_leaks=0 ")
+  set(_host_cmd_prefix "env LD_PRELOAD=${_preload} ASAN_OPTIONS=$ASAN_OPTIONS:detect_leaks=0 ")
 endif()
 foreach(_p AEROSTAB_FFMPEG AEROSTAB_MELT AEROSTAB_GST_LAUNCH AEROSTAB_GST_INSPECT)
   set(${_p}_CMD "")
