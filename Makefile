@@ -29,12 +29,16 @@ CTEST_ARGS ?=
 test: build
 	cd $(BUILD) && ctest --output-on-failure -j $(JOBS) $(CTEST_ARGS)
 
-# The whole suite under AddressSanitizer + UndefinedBehaviorSanitizer. Every
-# report of every process goes to build-asan/sanitizer-reports/ (log_path), so
-# one in a child whose failure a test expects (aerohost exits 1, as ASan does)
-# still fails the run. Left out, because they run code that other tests
-# already run under ASan, on other data, for figures (about 11 minutes of CPU
-# under ASan): five of the six whole-clip detection tests, the stopping-vehicles
+# The whole suite under AddressSanitizer + UndefinedBehaviorSanitizer, built by
+# scripts/sanitized_build.sh in build-san/ with clang (-O1 -g1, the tests and
+# the fuzz targets, no benchmarks). clang, because make fuzz (libFuzzer, clang
+# only) uses this same build: the sanitized code is compiled once, not once with
+# gcc for the suite and again with clang for the fuzz targets (CI has 2 cores).
+# Every report of every process goes to build-san/sanitizer-reports/
+# (log_path), so one in a child whose failure a test expects (aerohost exits 1,
+# as ASan does) still fails the run. Left out, because they run code that other
+# tests already run under ASan, on other data, for figures (about 11 minutes of
+# CPU under gcc's ASan): five of the six whole-clip detection tests, the stopping-vehicles
 # clip, the two synth scenes, the two depth scenes and the detection-mode and large-mover comparisons
 # (seed 1 runs the same detection path); and e2e (171 s: aerohost on a 400x300
 # clip, whose decode -> plugin -> encode loop the host tests run under ASan on
@@ -45,26 +49,28 @@ test: build
 # ffmpeg and melt two-pass, and in all three hosts' bad-log tests); the large
 # textured mover's figure test (LargeMover's seed runs the same exclusion) and
 # PathEvalCli's output-motion run (OutputMotion.* test the measure in memory).
-SAN_REPORTS = $(CURDIR)/build-asan/sanitizer-reports
-# -O1 -g1 (line tables: enough for the reports' stacks), as the sanitizers'
-# docs suggest: the ASan build of core takes 104 s of CPU instead of 242 s
-# at RelWithDebInfo's -O2 -g, and the CI machine has two cores.
-SAN_OPT = '-DCMAKE_CXX_FLAGS_RELWITHDEBINFO=-O1 -g1 -DNDEBUG' '-DCMAKE_C_FLAGS_RELWITHDEBINFO=-O1 -g1 -DNDEBUG'
+SAN_BUILD = build-san  # scripts/sanitized_build.sh's
+SAN_REPORTS = $(CURDIR)/$(SAN_BUILD)/sanitizer-reports
+SAN_ENV = ASAN_OPTIONS=log_path=$(SAN_REPORTS)/asan UBSAN_OPTIONS=log_path=$(SAN_REPORTS)/ubsan:print_stacktrace=1
 SAN_SKIP = ^(Seeds/ShakyClip[.]DetectsAndTracksMovingObjects/seed[345678]|Scenes/SynthScene|Scenes/DepthScene|StoppingVehicles[.]|DetectionModes[.]|CameraMotion[.]LargeMover|CameraMotion[.]LargeTextured|PathEvalCli[.]OutputMotion|e2e|ShakeMetric[.]|Robustness[.]SceneCut|frei0r[.]gst_two_pass|frei0r[.]melt_threads)
-sanitize:
+# The build runs the test programs too (gtest_discover_tests lists their
+# tests), so it runs with the same log_path.
+sanitize: deps
 	rm -rf $(SAN_REPORTS) && mkdir -p $(SAN_REPORTS)
 	@status=0; \
-	ASAN_OPTIONS=log_path=$(SAN_REPORTS)/asan UBSAN_OPTIONS=log_path=$(SAN_REPORTS)/ubsan:print_stacktrace=1 \
-	  $(MAKE) test BUILD=build-asan CMAKE_FLAGS="-DAEROSTAB_SANITIZE=ON -DAEROSTAB_BUILD_BENCH=OFF -DCMAKE_BUILD_TYPE=RelWithDebInfo $(SAN_OPT)" \
-	    CTEST_ARGS='-E "$(SAN_SKIP)"' || status=$$?; \
+	$(SAN_ENV) JOBS=$(JOBS) scripts/sanitized_build.sh || status=$$?; \
+	if [ $$status = 0 ]; then \
+	  cd $(SAN_BUILD) && $(SAN_ENV) ctest --output-on-failure -j $(JOBS) -E "$(SAN_SKIP)" || status=$$?; fi; \
 	if [ -n "$$(ls -A $(SAN_REPORTS))" ]; then \
 	  echo "sanitize: sanitizer reports in $(SAN_REPORTS):"; head -n 60 $(SAN_REPORTS)/*; status=1; fi; \
 	exit $$status
 
-# libFuzzer targets (fuzz/) built with clang in build-fuzz, each run FUZZ_SECONDS.
+# libFuzzer targets (fuzz/), each run FUZZ_SECONDS: scripts/fuzz.sh builds the
+# target `fuzzers` in make sanitize's build-san/ (clang), so after make sanitize
+# it compiles nothing.
 FUZZ_SECONDS ?= 60
 fuzz: deps
 	scripts/fuzz.sh $(FUZZ_SECONDS)
 
 clean:
-	rm -rf $(BUILD) build-asan build-fuzz out
+	rm -rf $(BUILD) $(SAN_BUILD) out

@@ -1,25 +1,25 @@
 #!/usr/bin/env bash
-# Builds the libFuzzer targets of fuzz/ in build-fuzz/ (clang, ASan + UBSan) and
-# runs each for a bounded time, two at a time. Exits non-zero on any finding
-# (crash, contract violation, leak, timeout, out-of-memory, UB), naming the
-# target and the reproducer.
+# Builds the libFuzzer targets of fuzz/ in build-san/ (clang, ASan + UBSan: the
+# build make sanitize tests, scripts/sanitized_build.sh) and runs each for a
+# bounded time, two at a time. Exits non-zero on any finding (crash, contract
+# violation, leak, timeout, out-of-memory, UB), naming the target and the
+# reproducer.
 #
 #   scripts/fuzz.sh [seconds per target]     (default 60)
 #
-# Each target keeps the corpus it grows in build-fuzz/fuzz-runs/<name>/corpus,
+# After make sanitize the build compiles nothing; on a fresh tree it compiles
+# only what the fuzz targets link.
+# Each target keeps the corpus it grows in build-san/fuzz-runs/<name>/corpus,
 # so later runs start from there; the seeds are fuzz/corpus/<name>/.
-# Reproduce a finding: build-fuzz/fuzz/fuzz_<name> <reproducer>
+# Reproduce a finding: build-san/fuzz/fuzz_<name> <reproducer>
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
 secs=${1:-60}
-build=build-fuzz
+build=build-san  # scripts/sanitized_build.sh's
 jobs=2  # the CI machine has 2 cores
 
-CC=clang CXX=clang++ cmake -S . -B "$build" -G Ninja -DAEROSTAB_FUZZ=ON -DAEROSTAB_BUILD_TESTS=OFF \
-  -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O1 -g1 -DNDEBUG" \
-  -DCMAKE_C_FLAGS_RELWITHDEBINFO="-O1 -g1 -DNDEBUG" >/dev/null
-nice cmake --build "$build" --target fuzzers -j "$(nproc)"
+scripts/sanitized_build.sh fuzzers
 
 mapfile -t targets < <(find "$build/fuzz" -maxdepth 1 -type f -name 'fuzz_*' -perm -u+x -printf '%f\n' | sed 's/^fuzz_//' | sort)
 if [ ${#targets[@]} -eq 0 ]; then
