@@ -49,7 +49,8 @@ test: build
 # ffmpeg and melt two-pass, and in all three hosts' bad-log tests); the large
 # textured mover's figure test (LargeMover's seed runs the same exclusion) and
 # PathEvalCli's output-motion run (OutputMotion.* test the measure in memory).
-SAN_BUILD = build-san  # scripts/sanitized_build.sh's
+# scripts/sanitized_build.sh's build directory (no comment on the line: make keeps the spaces before one)
+SAN_BUILD = build-san
 SAN_REPORTS = $(CURDIR)/$(SAN_BUILD)/sanitizer-reports
 SAN_ENV = ASAN_OPTIONS=log_path=$(SAN_REPORTS)/asan UBSAN_OPTIONS=log_path=$(SAN_REPORTS)/ubsan:print_stacktrace=1
 SAN_SKIP = ^(Seeds/ShakyClip[.]DetectsAndTracksMovingObjects/seed[345678]|Scenes/SynthScene|Scenes/DepthScene|StoppingVehicles[.]|DetectionModes[.]|CameraMotion[.]LargeMover|CameraMotion[.]LargeTextured|PathEvalCli[.]OutputMotion|e2e|ShakeMetric[.]|Robustness[.]SceneCut|frei0r[.]gst_two_pass|frei0r[.]melt_threads)
