@@ -2,7 +2,8 @@
 # seeds in corpus/<name>/). Added by the top-level CMakeLists with
 # -DAEROSTAB_FUZZ=ON, which also compiles every library with
 # -fsanitize=fuzzer-no-link,address,undefined; scripts/fuzz.sh (make fuzz)
-# configures build-fuzz/ with clang, builds the target `fuzzers` and runs them.
+# builds the target `fuzzers` in build-san/ (scripts/sanitized_build.sh, clang)
+# and runs them.
 add_custom_target(fuzzers)
 
 function(aerostab_fuzzer name)
