@@ -36,24 +36,27 @@ test: build
 # gcc for the suite and again with clang for the fuzz targets (CI has 2 cores).
 # Every report of every process goes to build-san/sanitizer-reports/
 # (log_path), so one in a child whose failure a test expects (aerohost exits 1,
-# as ASan does) still fails the run. Left out, because they run code that other
-# tests already run under ASan, on other data, for figures (about 11 minutes of
-# CPU under gcc's ASan): five of the six whole-clip detection tests, the stopping-vehicles
-# clip, the two synth scenes, the two depth scenes and the detection-mode and large-mover comparisons
-# (seed 1 runs the same detection path); and e2e (171 s: aerohost on a 400x300
-# clip, whose decode -> plugin -> encode loop the host tests run under ASan on
-# damaged, audio and odd-size inputs); the three ShakeMetric figure tests (eval's
-# metric over long clips: the Cli tests and the fuzz targets run that code), the
-# scene-cut clip (the other Robustness tests run the same path), GStreamer's
-# two-pass run and melt's thread comparison (the adapter runs under ASan in
-# ffmpeg and melt two-pass, and in all three hosts' bad-log tests); the large
-# textured mover's figure test (LargeMover's seed runs the same exclusion) and
-# PathEvalCli's output-motion run (OutputMotion.* test the measure in memory).
+# as ASan does) still fails the run. Left out (SAN_SKIP): tests that run code
+# other tests already run under ASan, on longer clips, for figures. Under
+# clang's ASan + UBSan + coverage they cost about 3x their Release time, and CI
+# has 2 cores and 20 minutes for everything. They are: five of the six
+# whole-clip detection seeds, the synth and depth scenes, stopping vehicles,
+# the detection-mode, large-mover and static-camera comparisons (seed 1 runs
+# the same detection path); e2e and the figure tests of eval (ShakeMetric,
+# ResidualShake, PathEvalCli, the Cli still-mode, compare, PSNR and metrics
+# figures: the other Cli tests and the fuzz targets run that code); the
+# scene-cut and textureless clips (LargeMotion runs the same flagged path);
+# the frei0r hosts' two-pass figure runs and their aerohost references
+# (ffmpeg_draws_tracks runs both passes through ffmpeg, the bad-log tests all
+# three hosts, frei0r.reorder the shared analysis in-process); the 10-bit
+# shaky clip (Host.TenBit420SourceStaysTenBit and the planar plugin tests run
+# 10 bits); the L1 window join and the automatic-zoom figure (other L1Path and
+# PathPlan tests run the solver); the second after-stabilization mode test.
 # scripts/sanitized_build.sh's build directory (no comment on the line: make keeps the spaces before one)
 SAN_BUILD = build-san
 SAN_REPORTS = $(CURDIR)/$(SAN_BUILD)/sanitizer-reports
 SAN_ENV = ASAN_OPTIONS=log_path=$(SAN_REPORTS)/asan UBSAN_OPTIONS=log_path=$(SAN_REPORTS)/ubsan:print_stacktrace=1
-SAN_SKIP = ^(Seeds/ShakyClip[.]DetectsAndTracksMovingObjects/seed[345678]|Scenes/SynthScene|Scenes/DepthScene|StoppingVehicles[.]|DetectionModes[.]|CameraMotion[.]LargeMover|CameraMotion[.]LargeTextured|PathEvalCli[.]OutputMotion|e2e|ShakeMetric[.]|Robustness[.]SceneCut|frei0r[.]gst_two_pass|frei0r[.]melt_threads)
+SAN_SKIP = ^(Seeds/ShakyClip[.]DetectsAndTracksMovingObjects/seed[345678]|Scenes/SynthScene|Scenes/DepthScene|StoppingVehicles[.]|DetectionModes[.]|CameraMotion[.](LargeMover|LargeTextured|StaticCameraStaysStill)|PathEvalCli[.]|e2e|ShakeMetric[.]|ResidualShake[.]|Robustness[.](SceneCut|Textureless)|frei0r[.](reference_|ffmpeg_two_pass|ffmpeg_without_frame_times|melt_two_pass|melt_threads|gst_two_pass)|host[.]Damaged[.]TenBit|Cli[.](ShakeStillModeOnEncoded|StillThatDoesNotRegister|CompareWrites|MetricsOfOutputEqual|ShakeFrameToFrame|MetricsPsnrAgrees)|PluginObjects[.]AfterStabilizationModeDetectsInPass2|PathPlan[.]AutomaticZoom|L1Path[.]WindowsJoin)
 # The build runs the test programs too (gtest_discover_tests lists their
 # tests), so it runs with the same log_path.
 sanitize: deps

@@ -186,6 +186,32 @@ TEST(PathPlan, LockHoldsAHoverButNotASlowPan) {
     EXPECT_EQ(plan_render(log_of(shaky_views(240, 0.0, 2.0, 0.0)), p).held_frames, 0);
 }
 
+// A hover whose shake has a few peaks beyond the crop the automatic zoom
+// allows (it hides 98% of the corrections): the held view stays still through
+// them, its window passing the frame's edge by at most 0.5% of the half-size
+// (a sliver the render replicates), where a strict crop must follow them.
+TEST(PathPlan, HeldHoverOverscansTheCropForItsPeaks) {
+    auto views = shaky_views(150, 0.0, 2.0, 0.0);
+    for (int k = 70; k < 76; ++k) views[k] = Similarity::from_params(1.0, 0.0, views[k].tx + 3.0, views[k].ty - 2.5);
+    RenderParams p;  // lock=auto, border=crop
+    const RenderPlan held = plan_render(log_of(views), p);
+    ASSERT_EQ(held.held_frames, 150);
+    const double reach = worst_zoom(held.views, held.intended);
+    p.lock = "off";
+    const RenderPlan free = plan_render(log_of(views), p);
+    std::printf("[ figures  ] hover with peaks, zoom %.4f: held %.3f px (window needs %.4f), lock off %.3f px (%.4f)\n",
+                held.zoom, residual_shake(held.intended), reach, residual_shake(free.intended),
+                worst_zoom(free.views, free.intended));
+    EXPECT_GT(reach, held.zoom * 1.001) << "the held view uses the overscan";
+    EXPECT_LE(reach, held.zoom * 1.005 + 1e-4) << "by at most 0.5%";
+    EXPECT_LE(worst_zoom(free.views, free.intended), free.zoom + 1e-4) << "an unheld path keeps the strict crop";
+    EXPECT_LT(residual_shake(held.intended), 0.5 * residual_shake(free.intended));
+    p.lock = "auto";
+    p.border = "black";  // painted borders: no overscan
+    const RenderPlan painted = plan_render(log_of(views), p);
+    EXPECT_LE(worst_zoom(painted.views, painted.intended), painted.zoom_budget + 1e-4);
+}
+
 TEST(CropRoom, IsTheCropMarginOnEachAxis) {
     const Similarity id = Similarity::identity();
     const CropRoom r = crop_room(id, id, 1.02, kW, kH);

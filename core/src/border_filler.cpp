@@ -15,8 +15,8 @@ void ReplicateBorder::warp(const cv::Mat& in, cv::Mat& out, const cv::Matx23d& m
 }
 
 std::unique_ptr<BorderFiller> make_border_filler(const std::string& name) {
-    if (name == "black" || name == "crop") return std::make_unique<BlackBorder>();
-    if (name == "replicate") return std::make_unique<ReplicateBorder>();
+    if (name == "black") return std::make_unique<BlackBorder>();
+    if (name == "replicate" || name == "crop") return std::make_unique<ReplicateBorder>();
     return nullptr;
 }
 

@@ -114,10 +114,12 @@ bool solve_window(const Window& w, const Signals& c, const std::vector<Similarit
     }
     // The crop window's corners u stay inside frame k: D_k(u) = W_k^-1 V_k u,
     // linearized in the deviation (see l1_path.hpp).
-    const double ux = hx / zoom, uy = hy / zoom;
-    const double m = std::min(p.margin_px, 0.25 * std::min(hx - ux, hy - uy));  // stays feasible at zoom 1
+    const double m = std::min(p.margin_px, 0.25 * std::min(hx - hx / zoom, hy - hy / zoom));  // feasible at zoom 1
     for (size_t j = w.fixed; j < n; ++j) {
-        const Similarity& W = views[shot_first + w.first + j];
+        const size_t k = shot_first + w.first + j;
+        const double zk = !hold.empty() && hold[k] > 1.0 ? zoom * (1.0 + p.hold_overscan) : zoom;
+        const double ux = hx / zk, uy = hy / zk;
+        const Similarity& W = views[k];
         const double s2 = W.a * W.a + W.b * W.b;
         const double m00 = W.a / s2, m01 = W.b / s2, m10 = -W.b / s2, m11 = W.a / s2;
         for (int sx = -1; sx <= 1; sx += 2) {

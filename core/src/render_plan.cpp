@@ -19,25 +19,24 @@ Similarity partial(const Similarity& c, double lambda) {
                                    lambda * c.ty);
 }
 
-// Cuts back every correction that would need more than max_zoom to hide its
-// borders. Returns how many frames were cut.
-int clamp_corrections(const std::vector<Similarity>& views, std::vector<Similarity>& intended, double max_zoom,
-                      int w, int h) {
+// Cuts back every correction that would need more than its frame's zoom
+// limit (max_zoom[k]) to hide its borders. Returns how many frames were cut.
+int clamp_corrections(const std::vector<Similarity>& views, std::vector<Similarity>& intended,
+                      const std::vector<double>& max_zoom, int w, int h) {
     int cut = 0;
     for (size_t k = 0; k < views.size(); ++k) {
         const Similarity c = intended[k].inverse().after(views[k]);
-        if (required_zoom(c, w, h) <= max_zoom) continue;
+        if (required_zoom(c, w, h) <= max_zoom[k]) continue;
         double lo = 0.0, hi = 1.0;
         for (int i = 0; i < 40; ++i) {
             const double mid = 0.5 * (lo + hi);
-            (required_zoom(partial(c, mid), w, h) <= max_zoom ? lo : hi) = mid;
+            (required_zoom(partial(c, mid), w, h) <= max_zoom[k] ? lo : hi) = mid;
         }
         intended[k] = views[k].after(partial(c, lo).inverse());
         ++cut;
     }
     return cut;
 }
-
 
 // The automatic crop budget, vid.stab's rule (optzoom=1) on our motion: the
 // zoom that hides the translation of 98% of the corrections a reference
@@ -61,19 +60,19 @@ double automatic_budget(const std::vector<Similarity>& views, const std::vector<
     return std::clamp(z, 1.0, p.max_zoom);
 }
 
-// A low-pass smoother, then limited to the budget: limit, re-smooth what
-// the limit bent, and repeat, so the result stays smooth where it can and
-// inside the zoom budget everywhere.
+// A low-pass smoother, then limited to the per-frame zoom limits: limit,
+// re-smooth what the limit bent, and repeat, so the result stays smooth where
+// it can and inside the limits everywhere.
 void smooth_within_budget(RenderPlan& plan, const Smoother& smoother, const std::vector<size_t>& shots,
-                          double budget, int w, int h) {
+                          const std::vector<double>& limits, int w, int h) {
     for (int round = 0; round < 6; ++round) {
-        const int cut = clamp_corrections(plan.views, plan.intended, budget, w, h);
+        const int cut = clamp_corrections(plan.views, plan.intended, limits, w, h);
         if (round == 0) plan.limited_frames = cut;
         if (cut == 0) break;
         if (round < 5) plan.intended = smoother.smooth_path(plan.intended, shots);
         else break;
     }
-    clamp_corrections(plan.views, plan.intended, budget, w, h);
+    clamp_corrections(plan.views, plan.intended, limits, w, h);
 }
 
 // Frames where the camera means to stay put (hover, tripod): the measured
@@ -83,6 +82,11 @@ void smooth_within_budget(RenderPlan& plan, const Smoother& smoother, const std:
 constexpr double kHoldSpeed = 0.1;  // at a 400 px half diagonal; scaled with the frame
 constexpr int kHoldFrames = 30;
 constexpr double kHoldGain = 20.0;   // the D1 weight of a held frame, times the usual
+// How far a held frame's output window may pass its frame's edge, as a share
+// of the half-size (0.5% of the width and height; real picture >= 99%): the
+// hover's shake peaks outgrow vid.stab's crop, and following them would move
+// the held view. The render replicates the frame's edge into that sliver.
+constexpr double kHoldOverscan = 0.005;
 
 std::vector<double> held_frames(const std::vector<Similarity>& views, const std::vector<size_t>& shots, int w,
                                 int h) {
@@ -126,14 +130,20 @@ void smooth_l1(RenderPlan& plan, const RenderParams& p, const std::vector<size_t
     if (p.lock == "on") hold.assign(plan.views.size(), kHoldGain);
     else if (p.lock == "auto") hold = held_frames(plan.views, shots, w, h);
     plan.held_frames = static_cast<int>(std::count(hold.begin(), hold.end(), kHoldGain));
+    // Only the crop (border=crop) limits a held view; painted borders get
+    // their room from the budget already.
+    lp.hold_overscan = crop ? kHoldOverscan : 0.0;
+    std::vector<double> limits(plan.views.size(), room);
+    for (size_t k = 0; k < hold.size(); ++k)
+        if (hold[k] > 1.0) limits[k] = room * (1.0 + lp.hold_overscan);
     plan.intended = l1_smooth_path(plan.views, shots, w, h, room, lp, hold, &plan.solver);
     const int radius = static_cast<int>(std::lround(p.smoothing * p.smoothness / 50.0));
     if (radius > 0) {
         const GaussianSmoother round(radius);
         plan.intended = round.smooth_path(plan.intended, shots);
-        smooth_within_budget(plan, round, shots, room, w, h);
+        smooth_within_budget(plan, round, shots, limits, w, h);
     } else {
-        plan.limited_frames = clamp_corrections(plan.views, plan.intended, room, w, h);
+        plan.limited_frames = clamp_corrections(plan.views, plan.intended, limits, w, h);
     }
 }
 
@@ -163,7 +173,8 @@ RenderPlan plan_render(const AnalysisLog& log, const RenderParams& p) {
         smooth_l1(plan, p, shots, crop, budget, w, h);
     } else {
         plan.intended = smoother->smooth_path(plan.views, shots);
-        if (auto_zoom) smooth_within_budget(plan, *smoother, shots, budget, w, h);
+        if (auto_zoom)
+            smooth_within_budget(plan, *smoother, shots, std::vector<double>(plan.views.size(), budget), w, h);
     }
 
     const auto raw = corrections(plan.views, plan.intended);

@@ -83,10 +83,19 @@ Shake measure_uncached(const std::string& video) {
     return {json_number(r.out, "shake_px"), json_number(r.out, "mean_scale")};
 }
 
-// The input's figure is needed by several tests: measure it once.
+// The input's figure, needed by several tests: e2e.setup measures it once
+// into shaky.shake (registering 120 frames to the still costs more than
+// stabilizing them); a process run on its own measures it when it is missing.
+std::string input_figure_file() { return dir() + "/shaky.shake"; }
+
 Shake measure(const std::string& video) {
     if (video != shaky_clip()) return measure_uncached(video);
-    static const Shake input = measure_uncached(video);
+    static const Shake input = [&] {
+        Shake s;
+        std::ifstream f(input_figure_file());
+        if (f >> s.px >> s.scale) return s;
+        return measure_uncached(video);
+    }();
     return input;
 }
 
@@ -97,8 +106,15 @@ std::string aerohost() { return std::string(AEROHOST_BIN) + " -f " + AEROSTAB_PL
 TEST(Setup, ShakyClip) {
     const std::string p = dir() + "/shaky.mp4";
     fs::remove(p);
+    fs::remove(input_figure_file());
     make_shaky_clip(p);
     ASSERT_TRUE(fs::exists(p));
+    const Shake s = measure_uncached(p);
+    ASSERT_GT(s.px, 0.0);
+    ASSERT_GT(s.scale, 0.0);
+    const std::string tmp = input_figure_file() + ".part";
+    { std::ofstream(tmp) << s.px << " " << s.scale << "\n"; }
+    fs::rename(tmp, input_figure_file());
 }
 
 TEST(EndToEnd, StabilizedClipKeepsEveryFrameAndIsSteadier) {
@@ -177,7 +193,10 @@ TEST(EndToEnd, BadLogAndBadParametersFailWithoutOutput) {
 // stabilized on its own (no swing carried over from the first).
 TEST(EndToEnd, SceneCutRestartsThePath) {
     const std::string a = dir() + "/shot-a.mp4", b = dir() + "/shot-b.mp4", joined = dir() + "/cut.mp4";
-    const std::string songdo = AEROSTAB_SAMPLES_DIR "/songdo_00003_1080p.jpg";
+    // The Songdo still at 800 px: registering each frame to it (aeroeval
+    // shake) costs a third less than to the 1920 px sample, same content.
+    const std::string songdo = dir() + "/songdo800.jpg";
+    ASSERT_EQ(run("ffmpeg -v error -y -i " AEROSTAB_SAMPLES_DIR "/songdo_00003_1080p.jpg -vf scale=800:-2 " + songdo).code, 0);
     const std::string synth = std::string(AEROEVAL_BIN) + " synth --size 400x300 --frames 60 --fps 30 --quiet ";
     ASSERT_EQ(run(synth + "--image " + kStill + " -o " + a + " --seed 13").code, 0);
     ASSERT_EQ(run(synth + "--image " + songdo + " -o " + b + " --seed 14").code, 0);

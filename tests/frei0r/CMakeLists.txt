@@ -77,22 +77,27 @@ target_compile_definitions(frei0r_host_tests PRIVATE
   FREI0R_TEST_DIR="${CMAKE_CURRENT_BINARY_DIR}/frei0r-test-data")
 
 # One ctest test per TEST, so ctest -j runs them in parallel; frei0r.setup makes
-# the clips and aerohost's reference figures once (a fixture), and
-# frei0r.melt_threads compares its log with frei0r.melt_two_pass's.
+# the clips once, frei0r.reference_clip / _odd aerohost's reference figures on
+# two of them (fixtures: only the tests comparing with aerohost wait for them),
+# and frei0r.melt_threads compares its log with frei0r.melt_two_pass's.
 function(aerostab_frei0r_test name filter)
   add_test(NAME frei0r.${name} COMMAND frei0r_host_tests --gtest_filter=${filter})
   set_tests_properties(frei0r.${name} PROPERTIES LABELS frei0r TIMEOUT 240 ${ARGN})
 endfunction()
 aerostab_frei0r_test(setup Setup.Clips FIXTURES_SETUP frei0r_clips)
+aerostab_frei0r_test(reference_clip Setup.ReferenceClip FIXTURES_REQUIRED frei0r_clips FIXTURES_SETUP frei0r_ref_clip)
+aerostab_frei0r_test(reference_odd Setup.ReferenceOdd FIXTURES_REQUIRED frei0r_clips FIXTURES_SETUP frei0r_ref_odd)
 aerostab_frei0r_test(query Frei0r.QueryTouchesNoFile)
-aerostab_frei0r_test(ffmpeg_two_pass Frei0r.FfmpegTwoPass FIXTURES_REQUIRED frei0r_clips)
-aerostab_frei0r_test(ffmpeg_without_frame_times Frei0r.FfmpegWithoutFrameTimes FIXTURES_REQUIRED frei0r_clips)
-aerostab_frei0r_test(melt_two_pass Frei0r.MeltTwoPass
-  FIXTURES_REQUIRED frei0r_clips FIXTURES_SETUP frei0r_melt_log)
+aerostab_frei0r_test(ffmpeg_two_pass Frei0r.FfmpegTwoPass)
+aerostab_frei0r_test(ffmpeg_without_frame_times Frei0r.FfmpegWithoutFrameTimes)
+aerostab_frei0r_test(melt_two_pass Frei0r.MeltTwoPass FIXTURES_SETUP frei0r_melt_log)
+aerostab_frei0r_test(gst_two_pass Frei0r.GstTwoPass)
+set_tests_properties(frei0r.ffmpeg_two_pass frei0r.melt_two_pass frei0r.gst_two_pass
+  PROPERTIES FIXTURES_REQUIRED "frei0r_clips;frei0r_ref_clip")
+set_tests_properties(frei0r.ffmpeg_without_frame_times PROPERTIES FIXTURES_REQUIRED "frei0r_clips;frei0r_ref_odd")
 aerostab_frei0r_test(melt_threads Frei0r.MeltThreadsGiveTheSameLog)
 set_tests_properties(frei0r.melt_threads PROPERTIES FIXTURES_REQUIRED "frei0r_clips;frei0r_melt_log" TIMEOUT 480)
 aerostab_frei0r_test(ffmpeg_draws_tracks Frei0r.FfmpegDrawsTracks FIXTURES_REQUIRED frei0r_clips)
-aerostab_frei0r_test(gst_two_pass Frei0r.GstTwoPass FIXTURES_REQUIRED frei0r_clips)
 aerostab_frei0r_test(ffmpeg_bad_logs Frei0r.FfmpegBadLogs FIXTURES_REQUIRED frei0r_clips)
 aerostab_frei0r_test(melt_bad_logs Frei0r.MeltBadLogs FIXTURES_REQUIRED frei0r_clips)
 aerostab_frei0r_test(gst_bad_logs Frei0r.GstBadLogs FIXTURES_REQUIRED frei0r_clips)

@@ -236,20 +236,22 @@ TEST(Setup, Clips) {
            synth + "--image " + q(kStill) + " -o " + q(kSmall) + clip_args(kSmallW, kSmallH, kSmallFrames) + " --seed 4");
     RUN_OK(d, "synth-movers", synth + "--image " + q(kStill) + " -o " + q(kMovers) + clip_args(kW, kH, kFrames) +
                                   " --seed 5 --vehicles 3");
-    for (const auto& input : {std::pair{kClip, std::string("clip")}, std::pair{kOdd, std::string("odd")}}) {
-        // References, not a structured binding: RUN_OK's lambda captures them, and
-        // C++17 cannot capture a binding (clang rejects it; gcc allows it as C++20 does).
-        const std::string& clip = input.first;
-        const std::string& name = input.second;
-        const std::string out = kShared + "/" + name + ".aerohost.mp4";
-        RUN_OK(d, "aerohost-" + name,
-               std::string(AEROHOST_BIN) + " -f " + q(ABI_PLUGIN) + " " + q(clip) + " -o " + q(out) +
-                   " --preset veryfast -q");
-        std::ofstream(kShared + "/" + name + ".aerohost.shake") << shake(out, kStill, d);
-        std::ofstream(kShared + "/" + name + ".input.shake") << shake(clip, kStill, d);
-    }
     ASSERT_EQ(frame_count(kClip, d), kFrames);
 }
+
+// Fixtures: aerohost's output and the residual shakes of it and of the input,
+// which the two-pass tests compare a host with; one per clip, so they run
+// side by side and only the tests comparing with them wait for them.
+void make_reference(const std::string& clip, const std::string& name) {
+    const std::string d = kShared, out = kShared + "/" + name + ".aerohost.mp4";
+    RUN_OK(d, "aerohost-" + name,
+           std::string(AEROHOST_BIN) + " -f " + q(ABI_PLUGIN) + " " + q(clip) + " -o " + q(out) + " --preset veryfast -q");
+    std::ofstream(kShared + "/" + name + ".aerohost.shake") << shake(out, kStill, d);
+    std::ofstream(kShared + "/" + name + ".input.shake") << shake(clip, kStill, d);
+}
+
+TEST(Setup, ReferenceClip) { make_reference(kClip, "clip"); }
+TEST(Setup, ReferenceOdd) { make_reference(kOdd, "odd"); }
 
 // ---------------------------------------------------------------------------
 // Two passes in each host: every frame present, shake as aerohost's.

@@ -41,7 +41,10 @@ public:
               const cv::Scalar& black) const override;
 };
 
-// "black" or "replicate" (crop-to-fit is a zoom, chosen in render_plan, over black).
+// "black", "replicate" or "crop". Crop-to-fit is a zoom, chosen in
+// render_plan, over replicate: what the crop leaves uncovered is a sliver
+// (a held view's overscan, render_plan.cpp; sub-pixel edges), which a
+// repeated edge hides and black would show.
 std::unique_ptr<BorderFiller> make_border_filler(const std::string& name);
 
 }  // namespace aerostab

@@ -39,6 +39,11 @@ struct L1PathParams {
     // Room kept from the frame edge, px: covers the linearization of the
     // rotation and scale terms.
     double margin_px = 0.3;
+    // Held frames (hold > 1) use the crop of zoom * (1 + hold_overscan): the
+    // output window's edge may pass the frame's by up to that share of its
+    // half-size, for a steadier lock than the crop alone allows (a hover's
+    // shake peaks outgrow vid.stab's crop); the render fills that sliver.
+    double hold_overscan = 0.0;
 };
 
 struct L1PathStats {
