@@ -66,7 +66,8 @@ struct Window {
 // it, its other frames written. Returns false when Clp does not finish.
 bool solve_window(const Window& w, const Signals& c, const std::vector<Similarity>& views, size_t shot_first,
                   double hx, double hy, double zoom, double r, const L1PathParams& p,
-                  const std::vector<double>& hold, std::vector<double> (&dev)[kAxes]) {
+                  const std::vector<double>& hold, const std::vector<double>& frame_zoom,
+                  std::vector<double> (&dev)[kAxes]) {
     Lp lp;
     const size_t n = w.count;
     const double scale_room = std::max(0.002, p.scale_bound * std::log(zoom));
@@ -117,7 +118,7 @@ bool solve_window(const Window& w, const Signals& c, const std::vector<Similarit
     const double m = std::min(p.margin_px, 0.25 * std::min(hx - hx / zoom, hy - hy / zoom));  // feasible at zoom 1
     for (size_t j = w.fixed; j < n; ++j) {
         const size_t k = shot_first + w.first + j;
-        const double zk = !hold.empty() && hold[k] > 1.0 ? zoom * (1.0 + p.hold_overscan) : zoom;
+        const double zk = frame_zoom.empty() ? zoom : std::max(zoom, frame_zoom[k]);
         const double ux = hx / zk, uy = hy / zk;
         const Similarity& W = views[k];
         const double s2 = W.a * W.a + W.b * W.b;
@@ -156,7 +157,8 @@ bool solve_window(const Window& w, const Signals& c, const std::vector<Similarit
 
 std::vector<Similarity> l1_smooth_path(const std::vector<Similarity>& views, const std::vector<size_t>& shot_starts,
                                        int width, int height, double zoom, const L1PathParams& p,
-                                       const std::vector<double>& hold, L1PathStats* stats) {
+                                       const std::vector<double>& hold, L1PathStats* stats,
+                                       const std::vector<double>& frame_zoom) {
     const auto t0 = std::chrono::steady_clock::now();
     L1PathStats local;
     const PathSignals s = to_signals(views);
@@ -179,7 +181,7 @@ std::vector<Similarity> l1_smooth_path(const std::vector<Similarity>& views, con
             w.count = std::min(n, start + window) - w.first;
             const size_t end = w.first + w.count;
             ++local.solves;
-            if (!solve_window(w, c, views, a, hx, hy, std::max(1.0, zoom), r, p, hold, dev)) {
+            if (!solve_window(w, c, views, a, hx, hy, std::max(1.0, zoom), r, p, hold, frame_zoom, dev)) {
                 ++local.failed;
                 for (auto& d : dev) std::fill(d.begin() + start, d.begin() + end, 0.0);
             }

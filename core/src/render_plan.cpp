@@ -130,13 +130,13 @@ void smooth_l1(RenderPlan& plan, const RenderParams& p, const std::vector<size_t
     if (p.lock == "on") hold.assign(plan.views.size(), kHoldGain);
     else if (p.lock == "auto") hold = held_frames(plan.views, shots, w, h);
     plan.held_frames = static_cast<int>(std::count(hold.begin(), hold.end(), kHoldGain));
-    // Only the crop (border=crop) limits a held view; painted borders get
-    // their room from the budget already.
-    lp.hold_overscan = crop ? kHoldOverscan : 0.0;
+    // A held frame's crop may overscan (kHoldOverscan); only with
+    // border=crop: painted borders get their room from the budget already.
     std::vector<double> limits(plan.views.size(), room);
-    for (size_t k = 0; k < hold.size(); ++k)
-        if (hold[k] > 1.0) limits[k] = room * (1.0 + lp.hold_overscan);
-    plan.intended = l1_smooth_path(plan.views, shots, w, h, room, lp, hold, &plan.solver);
+    if (crop)
+        for (size_t k = 0; k < hold.size(); ++k)
+            if (hold[k] > 1.0) limits[k] = room * (1.0 + kHoldOverscan);
+    plan.intended = l1_smooth_path(plan.views, shots, w, h, room, lp, hold, &plan.solver, limits);
     const int radius = static_cast<int>(std::lround(p.smoothing * p.smoothness / 50.0));
     if (radius > 0) {
         const GaussianSmoother round(radius);

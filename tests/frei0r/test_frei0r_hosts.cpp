@@ -217,7 +217,7 @@ std::string gst_pass2_raw(const std::string& in, const std::string& log, const s
 }  // namespace
 
 // ---------------------------------------------------------------------------
-// Fixture: clips and aerohost's figures, made once.
+// Fixture: the clips, made once.
 
 TEST(Setup, Clips) {
     fs::remove_all(kShared);

@@ -39,11 +39,6 @@ struct L1PathParams {
     // Room kept from the frame edge, px: covers the linearization of the
     // rotation and scale terms.
     double margin_px = 0.3;
-    // Held frames (hold > 1) use the crop of zoom * (1 + hold_overscan): the
-    // output window's edge may pass the frame's by up to that share of its
-    // half-size, for a steadier lock than the crop alone allows (a hover's
-    // shake peaks outgrow vid.stab's crop); the render fills that sliver.
-    double hold_overscan = 0.0;
 };
 
 struct L1PathStats {
@@ -56,8 +51,11 @@ struct L1PathStats {
 // `zoom` (>= 1) on a width x height frame, shot by shot (shot_starts as
 // camera_path's shot_starts). `hold` (empty, or one value per frame >= 0) raises
 // the D1 weight of a frame by that factor: spans to be held still (lock).
+// `frame_zoom` (empty, or one value per frame >= zoom) is a frame's own crop
+// where it differs from `zoom` (a held view's overscan, render_plan.cpp).
 std::vector<Similarity> l1_smooth_path(const std::vector<Similarity>& views, const std::vector<size_t>& shot_starts,
                                        int width, int height, double zoom, const L1PathParams& params,
-                                       const std::vector<double>& hold = {}, L1PathStats* stats = nullptr);
+                                       const std::vector<double>& hold = {}, L1PathStats* stats = nullptr,
+                                       const std::vector<double>& frame_zoom = {});
 
 }  // namespace aerostab
