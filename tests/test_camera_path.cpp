@@ -142,18 +142,41 @@ TEST(L1Path, CorrectionLimitsBoundTheDeviation) {
     }
 }
 
-TEST(PathPlan, L1IsSteadierThanGaussianAtTheSameZoom) {
-    const AnalysisLog log = log_of(shaky_views(300, 1.0, 4.0, 0.2 * M_PI / 180));
-    RenderParams l1, gauss;
-    gauss.smoother = "gaussian";
-    const RenderPlan a = plan_render(log, l1), b = plan_render(log, gauss);
-    EXPECT_DOUBLE_EQ(a.zoom_budget, b.zoom_budget);
-    const double sa = residual_shake(a.intended), sb = residual_shake(b.intended);
-    std::printf("[ figures  ] zoom %.4f / %.4f: l1 %.3f px, gaussian %.3f px (input %.3f)\n", a.zoom, b.zoom, sa, sb,
-                residual_shake(a.views));
-    EXPECT_LE(a.zoom, b.zoom_budget + 1e-9);
-    EXPECT_LT(sa, 0.8 * sb);
-    for (const auto& c : a.corrections) EXPECT_LE(required_zoom(c, kW, kH), 1.0 + 1e-6);
+// The zoom a viewer sees is the mean scale of the output's corrections (the
+// crop times what the path zooms in on top of it); aeroeval compare measures
+// vid.stab's zoom so. The automatic zoom and -p zoom= are that mean, for the
+// l1 path (which zooms in to buy room) and the Gaussian alike, with no border
+// shown anywhere.
+static double mean_view_zoom(const RenderPlan& plan) {
+    double sum = 0.0;
+    for (const auto& c : plan.corrections) sum += std::log(c.scale());
+    return std::exp(sum / static_cast<double>(plan.corrections.size()));
+}
+
+TEST(PathPlan, MeanViewZoomIsTheZoomAskedFor) {
+    auto views = shaky_views(300, 1.0, 4.0, 0.2 * M_PI / 180);
+    for (size_t k = 0; k < views.size(); ++k)  // and 1% of zoom shake
+        views[k] = Similarity::from_params(1.0 + 0.01 * std::sin(k * 2 * M_PI / 11), views[k].angle(), views[k].tx,
+                                           views[k].ty);
+    const AnalysisLog log = log_of(views);
+    for (const char* smoother : {"l1", "gaussian"}) {
+        RenderParams p;
+        p.smoother = smoother;
+        const RenderPlan a = plan_render(log, p);
+        const double mean = mean_view_zoom(a);
+        std::printf("[ figures  ] %s: budget %.4f, crop %.4f, mean view zoom %.4f, residual shake %.3f px\n", smoother,
+                    a.zoom_budget, a.zoom, mean, residual_shake(a.intended));
+        EXPECT_GT(a.zoom_budget, 1.01) << smoother;
+        EXPECT_LE(mean, a.zoom_budget * (1.0 + 3e-4)) << smoother;
+        EXPECT_LT(a.zoom, a.zoom_budget) << smoother << ": the crop gave up what the path zooms in";
+        for (const auto& c : a.corrections) EXPECT_LE(required_zoom(c, kW, kH), 1.0 + 1e-6) << smoother;
+    }
+    RenderParams fixed;
+    fixed.zoom = 1.03;
+    const RenderPlan b = plan_render(log, fixed);
+    EXPECT_NEAR(mean_view_zoom(b), 1.03, 1.03 * 4e-4);
+    EXPECT_LE(b.zoom, 1.03);
+    for (const auto& c : b.corrections) EXPECT_LE(required_zoom(c, kW, kH), 1.0 + 1e-6);
 }
 
 TEST(PathPlan, AutomaticZoomIsVidstabsRuleOnTheMotion) {

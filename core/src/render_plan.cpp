@@ -88,6 +88,20 @@ constexpr double kHoldGain = 20.0;   // the D1 weight of a held frame, times the
 // the held view. The render replicates the frame's edge into that sliver.
 constexpr double kHoldOverscan = 0.005;
 
+// The mean view zoom (plan_render): how closely it must meet the zoom asked
+// for, and how many times the path may be planned again to meet it.
+constexpr double kMeanZoomTolerance = 2e-4;  // above: too much; 5x below: give back
+constexpr int kMeanZoomPlans = 3;
+
+// The geometric mean of the corrections' scales: above 1 when the path zooms
+// in beyond the crop on average.
+double mean_correction_scale(const std::vector<Similarity>& views, const std::vector<Similarity>& intended) {
+    if (views.empty()) return 1.0;
+    double sum = 0.0;
+    for (size_t k = 0; k < views.size(); ++k) sum += std::log(intended[k].inverse().after(views[k]).scale());
+    return std::exp(sum / static_cast<double>(views.size()));
+}
+
 std::vector<double> held_frames(const std::vector<Similarity>& views, const std::vector<size_t>& shots, int w,
                                 int h) {
     const double r = std::hypot(w, h) * 0.5;
@@ -117,12 +131,10 @@ std::vector<double> held_frames(const std::vector<Similarity>& views, const std:
 // radius `smoothing` kept inside the same room. The L1 pieces alone are
 // straight or parabolic with short turns, which a viewer (and the 1 s
 // residual-shake measure) sees as small jerks; rounded, they are steadier
-// than either part alone at the same crop (docs/camera_path.md).
-void smooth_l1(RenderPlan& plan, const RenderParams& p, const std::vector<size_t>& shots, bool crop, double budget,
+// than either part alone at the same crop (docs/camera_path.md). `room` is
+// the crop the path may use.
+void smooth_l1(RenderPlan& plan, const RenderParams& p, const std::vector<size_t>& shots, bool crop, double room,
                int w, int h) {
-    // The crop the path may use: the zoom asked for, or the budget; with
-    // painted borders the budget is room to smooth in, not a zoom.
-    const double room = crop && p.zoom >= 1.0 ? p.zoom : std::max(budget, p.zoom);
     L1PathParams lp;
     lp.max_correction[0] = lp.max_correction[1] = p.max_shift;
     lp.max_correction[2] = p.max_angle * M_PI / 180.0 * std::hypot(w, h) * 0.5;
@@ -130,14 +142,16 @@ void smooth_l1(RenderPlan& plan, const RenderParams& p, const std::vector<size_t
     if (p.lock == "on") hold.assign(plan.views.size(), kHoldGain);
     else if (p.lock == "auto") hold = held_frames(plan.views, shots, w, h);
     plan.held_frames = static_cast<int>(std::count(hold.begin(), hold.end(), kHoldGain));
+    const int radius = static_cast<int>(std::lround(p.smoothing * p.smoothness / 50.0));
     // A held frame's crop may overscan (kHoldOverscan); only with
     // border=crop: painted borders get their room from the budget already.
     std::vector<double> limits(plan.views.size(), room);
     if (crop)
         for (size_t k = 0; k < hold.size(); ++k)
             if (hold[k] > 1.0) limits[k] = room * (1.0 + kHoldOverscan);
-    plan.intended = l1_smooth_path(plan.views, shots, w, h, room, lp, hold, &plan.solver, limits);
-    const int radius = static_cast<int>(std::lround(p.smoothing * p.smoothness / 50.0));
+    L1PathStats stats;  // summed over the solves of plan_render
+    plan.intended = l1_smooth_path(plan.views, shots, w, h, room, lp, hold, &stats, limits);
+    plan.solver.solves += stats.solves, plan.solver.failed += stats.failed, plan.solver.seconds += stats.seconds;
     if (radius > 0) {
         const GaussianSmoother round(radius);
         plan.intended = round.smooth_path(plan.intended, shots);
@@ -145,6 +159,56 @@ void smooth_l1(RenderPlan& plan, const RenderParams& p, const std::vector<size_t
     } else {
         plan.limited_frames = clamp_corrections(plan.views, plan.intended, limits, w, h);
     }
+}
+
+// The crop zoom of the planned path: the least that hides every border
+// (auto), at most `room`; or `room` itself.
+double crop_zoom(const RenderPlan& plan, double room, bool auto_zoom, int w, int h) {
+    if (!auto_zoom) return room;
+    double z = 1.0;
+    for (const auto& c : corrections(plan.views, plan.intended)) z = std::max(z, required_zoom(c, w, h));
+    return std::min(z, room);
+}
+
+// The largest crop r <= target whose path has a mean view zoom
+// v(r) = crop * mean correction scale <= target, `plan` left planned in it.
+// v falls more slowly than r (with less room the path zooms in more), so
+// the search starts at target / extra, then interpolates inside the bracket
+// of crops known to pass and to fail (regula falsi), for at most
+// kMeanZoomPlans plans more. One suffices on the scenes of
+// docs/camera_path.md; a 208x160 clip needed three.
+template <class PlanPath>
+double fit_mean_zoom(RenderPlan& plan, double target, bool auto_zoom, int w, int h, PlanPath&& plan_path) {
+    auto mean_zoom = [&](double r) {
+        return crop_zoom(plan, r, auto_zoom, w, h) * mean_correction_scale(plan.views, plan.intended);
+    };
+    const double ok = target * (1.0 + kMeanZoomTolerance), close = target * (1.0 - 5.0 * kMeanZoomTolerance);
+    double hi = target, v_hi = mean_zoom(target);  // fails, unless it passes at once
+    if (v_hi <= ok) return target;
+    double lo = 0.0, v_lo = 0.0;  // lo = 0: no passing crop found yet
+    double r = std::max(1.0, target / mean_correction_scale(plan.views, plan.intended)), current = target;
+    double r_prev = target, v_prev = v_hi;
+    for (int pass = 0; pass < kMeanZoomPlans; ++pass) {
+        plan_path(r);
+        current = r;
+        const double v = mean_zoom(r);
+        if (v <= ok) {
+            lo = r, v_lo = v;
+            if (v >= close) break;
+        } else {
+            hi = r, v_hi = v;
+            if (r <= 1.0) break;  // no crop at all: nothing left to give
+        }
+        // Inside the bracket once there is one, else the secant of the last two.
+        const double next = lo > 0.0  ? lo + (target - v_lo) * (hi - lo) / (v_hi - v_lo)
+                            : v != v_prev ? r + (target - v) * (r - r_prev) / (v - v_prev)
+                                          : r * target / v;
+        r_prev = r, v_prev = v;
+        const double floor = lo > 0.0 ? lo : 1.0, span = hi - floor;
+        r = std::clamp(next, floor + 0.05 * span, hi - 0.05 * span);
+    }
+    if (lo > 0.0 && current != lo) plan_path(lo), current = lo;  // the best crop that passed
+    return current;
 }
 
 }  // namespace
@@ -169,22 +233,29 @@ RenderPlan plan_render(const AnalysisLog& log, const RenderParams& p) {
     const bool auto_zoom = crop && p.zoom == 0.0;
     const double budget = auto_zoom || (l1 && !crop) ? automatic_budget(plan.views, shots, p, w, h) : p.max_zoom;
     plan.zoom_budget = budget;
-    if (l1) {
-        smooth_l1(plan, p, shots, crop, budget, w, h);
-    } else {
-        plan.intended = smoother->smooth_path(plan.views, shots);
-        if (auto_zoom)
-            smooth_within_budget(plan, *smoother, shots, std::vector<double>(plan.views.size(), budget), w, h);
-    }
+    // The crop the path may use: the zoom asked for, or the budget; with
+    // painted borders (l1) the budget is room to smooth in, not a zoom.
+    double room = l1 ? (crop && p.zoom >= 1.0 ? p.zoom : std::max(budget, p.zoom)) : budget;
+    auto plan_path = [&](double r) {
+        if (l1) {
+            smooth_l1(plan, p, shots, crop, r, w, h);
+        } else {
+            plan.intended = smoother->smooth_path(plan.views, shots);
+            if (auto_zoom)
+                smooth_within_budget(plan, *smoother, shots, std::vector<double>(plan.views.size(), r), w, h);
+        }
+    };
+    plan_path(room);
+    // The zoom a viewer sees is the crop times the mean scale of the
+    // corrections, and that mean is above 1: the l1 path zooms in to buy room,
+    // and a limited correction keeps more of a zoom-in than of a zoom-out. The
+    // zoom asked for (or the budget) is that mean view zoom, so the crop is
+    // the largest whose mean meets it (docs/camera_path.md, "Zoom").
+    if (crop && (l1 || auto_zoom)) room = fit_mean_zoom(plan, room, auto_zoom, w, h, plan_path);
 
     const auto raw = corrections(plan.views, plan.intended);
-    if (auto_zoom) {
-        plan.zoom = 1.0;
-        for (const auto& c : raw) plan.zoom = std::max(plan.zoom, required_zoom(c, w, h));
-        plan.zoom = std::min(plan.zoom, budget);
-    } else {
-        plan.zoom = p.zoom >= 1.0 ? p.zoom : 1.0;
-    }
+    plan.zoom = crop_zoom(plan, room, auto_zoom, w, h);
+    if (!auto_zoom && !(l1 && crop)) plan.zoom = p.zoom >= 1.0 ? p.zoom : 1.0;
     plan.corrections.reserve(raw.size());
     for (const auto& c : raw) plan.corrections.push_back(zoom_about_centre(plan.zoom).after(c));
     return plan;

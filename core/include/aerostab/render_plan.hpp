@@ -18,7 +18,7 @@ struct RenderParams {
     // radius of the Gaussian that rounds the L1 path's joints (0 = none).
     int smoothing = 15;
     std::string border = "crop"; // black | replicate | crop
-    double zoom = 0.0;           // 0 = automatic (crop only), else a fixed zoom >= 1
+    double zoom = 0.0;           // 0 = automatic (crop only), else a fixed zoom >= 1 (l1 + crop: the mean view zoom)
     double max_zoom = 1.1;       // upper bound of the automatic zoom; corrections are limited to fit it
     // Automatic zoom: vid.stab's rule (optzoom=1) on our own motion: the zoom
     // that hides the translations of 98% of the corrections a Gaussian of
@@ -43,7 +43,7 @@ struct RenderPlan {
     std::vector<Similarity> views;        // actual camera path
     std::vector<Similarity> intended;     // after smoothing and limits
     std::vector<Similarity> corrections;  // frame k -> output, zoom included
-    double zoom = 1.0;
+    double zoom = 1.0;                    // the crop; the mean view zoom is this times the corrections' mean scale
     double zoom_budget = 1.0;             // what the automatic zoom was allowed
     int limited_frames = 0;               // frames whose correction was cut back to fit max_zoom
     L1PathStats solver;                   // smoother l1: the LPs solved and their time
