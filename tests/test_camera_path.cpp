@@ -131,6 +131,30 @@ TEST(L1Path, WindowsJoinWithoutAJump) {
     EXPECT_LE(worst_zoom(views, windowed), 1.03 + 1e-6);
 }
 
+// render_plan solves a path again with a smaller crop (the mean view zoom);
+// that solve starts from the first one's LP bases and must land on a path as
+// good as a cold solve's.
+TEST(L1Path, WarmStartGivesTheColdPath) {
+    const auto views = shaky_views(330, 1.0, 4.0, 0.2 * M_PI / 180);
+    L1WarmStart warm;
+    L1PathStats first, again;
+    l1_smooth_path(views, {0}, kW, kH, 1.03, L1PathParams{}, {}, &first, {}, &warm);
+    ASSERT_EQ(warm.bases.size(), static_cast<size_t>(first.solves));
+    for (const auto& b : warm.bases) EXPECT_FALSE(b.empty());
+    const auto warmed = l1_smooth_path(views, {0}, kW, kH, 1.025, L1PathParams{}, {}, &again, {}, &warm);
+    const auto cold = l1_smooth_path(views, {0}, kW, kH, 1.025, L1PathParams{});
+    EXPECT_EQ(again.failed, 0);
+    const PathSignals a = to_signals(warmed), b = to_signals(cold);
+    double diff = 0.0;
+    for (size_t k = 0; k < a.x.size(); ++k) diff = std::max({diff, std::abs(a.x[k] - b.x[k]), std::abs(a.y[k] - b.y[k])});
+    std::printf("[ figures  ] warm start: largest difference from the cold path %.5f px; %.1f against %.1f ms\n", diff,
+                again.seconds * 1e3, first.seconds * 1e3);
+    // The L1 LP is degenerate (optima tie), so the vertex may differ a little.
+    EXPECT_LT(diff, 0.1);
+    EXPECT_NEAR(residual_shake(warmed), residual_shake(cold), 0.02 * residual_shake(cold) + 0.005);
+    EXPECT_LE(worst_zoom(views, warmed), 1.025 + 1e-6);
+}
+
 TEST(L1Path, CorrectionLimitsBoundTheDeviation) {
     const auto views = shaky_views(150, 0.0, 6.0, 0.0);
     L1PathParams p;

@@ -67,7 +67,7 @@ struct Window {
 bool solve_window(const Window& w, const Signals& c, const std::vector<Similarity>& views, size_t shot_first,
                   double hx, double hy, double zoom, double r, const L1PathParams& p,
                   const std::vector<double>& hold, const std::vector<double>& frame_zoom,
-                  std::vector<double> (&dev)[kAxes]) {
+                  std::vector<double> (&dev)[kAxes], std::vector<unsigned char>* basis) {
     Lp lp;
     const size_t n = w.count;
     const double scale_room = std::max(0.002, p.scale_bound * std::log(zoom));
@@ -143,10 +143,19 @@ bool solve_window(const Window& w, const Signals& c, const std::vector<Similarit
                       lp.row_hi.data());
     // The interior-point method (with crossover to a vertex) is 2-3x faster
     // than either simplex here: the L1 terms make the LP highly degenerate.
-    ClpSolve how;
-    how.setSolveType(ClpSolve::useBarrier);
-    model.initialSolve(how);
+    const size_t size = static_cast<size_t>(model.numberRows() + model.numberColumns());
+    if (basis && basis->size() == size) {
+        // The same LP with other bounds: the last basis is still dual
+        // feasible, so the dual simplex starts next to the optimum.
+        model.copyinStatus(basis->data());
+        model.dual();
+    } else {
+        ClpSolve how;
+        how.setSolveType(ClpSolve::useBarrier);
+        model.initialSolve(how);
+    }
     if (!model.isProvenOptimal()) return false;
+    if (basis) basis->assign(model.statusArray(), model.statusArray() + size);
     const double* x = model.primalColumnSolution();
     for (int a = 0; a < kAxes; ++a)
         for (size_t j = w.fixed; j < n; ++j) dev[a][w.first + j] = x[var[a][j]];
@@ -158,7 +167,7 @@ bool solve_window(const Window& w, const Signals& c, const std::vector<Similarit
 std::vector<Similarity> l1_smooth_path(const std::vector<Similarity>& views, const std::vector<size_t>& shot_starts,
                                        int width, int height, double zoom, const L1PathParams& p,
                                        const std::vector<double>& hold, L1PathStats* stats,
-                                       const std::vector<double>& frame_zoom) {
+                                       const std::vector<double>& frame_zoom, L1WarmStart* warm) {
     const auto t0 = std::chrono::steady_clock::now();
     L1PathStats local;
     const PathSignals s = to_signals(views);
@@ -180,8 +189,13 @@ std::vector<Similarity> l1_smooth_path(const std::vector<Similarity>& views, con
             w.fixed = start - w.first;
             w.count = std::min(n, start + window) - w.first;
             const size_t end = w.first + w.count;
+            std::vector<unsigned char>* basis = nullptr;
+            if (warm) {
+                if (warm->bases.size() <= static_cast<size_t>(local.solves)) warm->bases.resize(local.solves + 1);
+                basis = &warm->bases[local.solves];
+            }
             ++local.solves;
-            if (!solve_window(w, c, views, a, hx, hy, std::max(1.0, zoom), r, p, hold, frame_zoom, dev)) {
+            if (!solve_window(w, c, views, a, hx, hy, std::max(1.0, zoom), r, p, hold, frame_zoom, dev, basis)) {
                 ++local.failed;
                 for (auto& d : dev) std::fill(d.begin() + start, d.begin() + end, 0.0);
             }

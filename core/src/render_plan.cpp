@@ -134,7 +134,7 @@ std::vector<double> held_frames(const std::vector<Similarity>& views, const std:
 // than either part alone at the same crop (docs/camera_path.md). `room` is
 // the crop the path may use.
 void smooth_l1(RenderPlan& plan, const RenderParams& p, const std::vector<size_t>& shots, bool crop, double room,
-               int w, int h) {
+               int w, int h, L1WarmStart& warm) {
     L1PathParams lp;
     lp.max_correction[0] = lp.max_correction[1] = p.max_shift;
     lp.max_correction[2] = p.max_angle * M_PI / 180.0 * std::hypot(w, h) * 0.5;
@@ -150,7 +150,7 @@ void smooth_l1(RenderPlan& plan, const RenderParams& p, const std::vector<size_t
         for (size_t k = 0; k < hold.size(); ++k)
             if (hold[k] > 1.0) limits[k] = room * (1.0 + kHoldOverscan);
     L1PathStats stats;  // summed over the solves of plan_render
-    plan.intended = l1_smooth_path(plan.views, shots, w, h, room, lp, hold, &stats, limits);
+    plan.intended = l1_smooth_path(plan.views, shots, w, h, room, lp, hold, &stats, limits, &warm);
     plan.solver.solves += stats.solves, plan.solver.failed += stats.failed, plan.solver.seconds += stats.seconds;
     if (radius > 0) {
         const GaussianSmoother round(radius);
@@ -236,9 +236,10 @@ RenderPlan plan_render(const AnalysisLog& log, const RenderParams& p) {
     // The crop the path may use: the zoom asked for, or the budget; with
     // painted borders (l1) the budget is room to smooth in, not a zoom.
     double room = l1 ? (crop && p.zoom >= 1.0 ? p.zoom : std::max(budget, p.zoom)) : budget;
+    L1WarmStart warm;  // the re-plans start from the first plan's LP bases
     auto plan_path = [&](double r) {
         if (l1) {
-            smooth_l1(plan, p, shots, crop, r, w, h);
+            smooth_l1(plan, p, shots, crop, r, w, h, warm);
         } else {
             plan.intended = smoother->smooth_path(plan.views, shots);
             if (auto_zoom)

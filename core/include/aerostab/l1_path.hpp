@@ -47,15 +47,23 @@ struct L1PathStats {
     double seconds = 0.0; // solver wall time
 };
 
+// The windows' LP bases (Clp status arrays), one per window in solving
+// order: kept by a solve and used by the next solve of the same path with
+// another crop (render_plan's re-plan), which then starts warm.
+struct L1WarmStart {
+    std::vector<std::vector<unsigned char>> bases;
+};
+
 // The intended path for `views` (camera_path.hpp's W_k) inside the crop of
 // `zoom` (>= 1) on a width x height frame, shot by shot (shot_starts as
 // camera_path's shot_starts). `hold` (empty, or one value per frame >= 0) raises
 // the D1 weight of a frame by that factor: spans to be held still (lock).
 // `frame_zoom` (empty, or one value per frame >= zoom) is a frame's own crop
 // where it differs from `zoom` (a held view's overscan, render_plan.cpp).
+// `warm` (optional) carries the LP bases from one solve to the next.
 std::vector<Similarity> l1_smooth_path(const std::vector<Similarity>& views, const std::vector<size_t>& shot_starts,
                                        int width, int height, double zoom, const L1PathParams& params,
                                        const std::vector<double>& hold = {}, L1PathStats* stats = nullptr,
-                                       const std::vector<double>& frame_zoom = {});
+                                       const std::vector<double>& frame_zoom = {}, L1WarmStart* warm = nullptr);
 
 }  // namespace aerostab
