@@ -170,7 +170,8 @@ TEST(L1Path, CorrectionLimitsBoundTheDeviation) {
 // crop times what the path zooms in on top of it); aeroeval compare measures
 // vid.stab's zoom so. The automatic zoom and -p zoom= are that mean, for the
 // l1 path (which zooms in to buy room) and the Gaussian alike, with no border
-// shown anywhere.
+// shown anywhere. A fixed zoom of 1.01 is below what the shake needs, so both
+// smoothers must be limited to it.
 static double mean_view_zoom(const RenderPlan& plan) {
     double sum = 0.0;
     for (const auto& c : plan.corrections) sum += std::log(c.scale());
@@ -195,12 +196,18 @@ TEST(PathPlan, MeanViewZoomIsTheZoomAskedFor) {
         EXPECT_LT(a.zoom, a.zoom_budget) << smoother << ": the crop gave up what the path zooms in";
         for (const auto& c : a.corrections) EXPECT_LE(required_zoom(c, kW, kH), 1.0 + 1e-6) << smoother;
     }
-    RenderParams fixed;
-    fixed.zoom = 1.03;
-    const RenderPlan b = plan_render(log, fixed);
-    EXPECT_NEAR(mean_view_zoom(b), 1.03, 1.03 * 4e-4);
-    EXPECT_LE(b.zoom, 1.03);
-    for (const auto& c : b.corrections) EXPECT_LE(required_zoom(c, kW, kH), 1.0 + 1e-6);
+    // A zoom given with -p zoom=: the same mean, inside the crop (the
+    // Gaussian at a fixed zoom was not limited to it before).
+    for (const char* smoother : {"l1", "gaussian"}) {
+        RenderParams fixed;
+        fixed.smoother = smoother;
+        fixed.zoom = 1.01;
+        const RenderPlan b = plan_render(log, fixed);
+        EXPECT_LE(mean_view_zoom(b), 1.01 * (1.0 + 3e-4)) << smoother;
+        EXPECT_GE(mean_view_zoom(b), 1.01 * (1.0 - 1.1e-3)) << smoother;
+        EXPECT_LE(b.zoom, 1.01) << smoother;
+        for (const auto& c : b.corrections) EXPECT_LE(required_zoom(c, kW, kH), 1.0 + 1e-6) << smoother;
+    }
 }
 
 TEST(PathPlan, AutomaticZoomIsVidstabsRuleOnTheMotion) {

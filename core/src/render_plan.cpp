@@ -235,14 +235,14 @@ RenderPlan plan_render(const AnalysisLog& log, const RenderParams& p) {
     plan.zoom_budget = budget;
     // The crop the path may use: the zoom asked for, or the budget; with
     // painted borders (l1) the budget is room to smooth in, not a zoom.
-    double room = l1 ? (crop && p.zoom >= 1.0 ? p.zoom : std::max(budget, p.zoom)) : budget;
+    double room = crop && p.zoom >= 1.0 ? p.zoom : l1 ? std::max(budget, p.zoom) : budget;
     L1WarmStart warm;  // the re-plans start from the first plan's LP bases
     auto plan_path = [&](double r) {
         if (l1) {
             smooth_l1(plan, p, shots, crop, r, w, h, warm);
         } else {
             plan.intended = smoother->smooth_path(plan.views, shots);
-            if (auto_zoom)
+            if (crop)  // kept inside the crop, automatic or given
                 smooth_within_budget(plan, *smoother, shots, std::vector<double>(plan.views.size(), r), w, h);
         }
     };
@@ -252,11 +252,11 @@ RenderPlan plan_render(const AnalysisLog& log, const RenderParams& p) {
     // and a limited correction keeps more of a zoom-in than of a zoom-out. The
     // zoom asked for (or the budget) is that mean view zoom, so the crop is
     // the largest whose mean meets it (docs/camera_path.md, "Zoom").
-    if (crop && (l1 || auto_zoom)) room = fit_mean_zoom(plan, room, auto_zoom, w, h, plan_path);
+    if (crop) room = fit_mean_zoom(plan, room, auto_zoom, w, h, plan_path);
 
     const auto raw = corrections(plan.views, plan.intended);
     plan.zoom = crop_zoom(plan, room, auto_zoom, w, h);
-    if (!auto_zoom && !(l1 && crop)) plan.zoom = p.zoom >= 1.0 ? p.zoom : 1.0;
+    if (!crop) plan.zoom = p.zoom >= 1.0 ? p.zoom : 1.0;
     plan.corrections.reserve(raw.size());
     for (const auto& c : raw) plan.corrections.push_back(zoom_about_centre(plan.zoom).after(c));
     return plan;
