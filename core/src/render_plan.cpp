@@ -93,15 +93,6 @@ constexpr double kHoldOverscan = 0.005;
 constexpr double kMeanZoomTolerance = 2e-4;  // above: too much; 5x below: give back
 constexpr int kMeanZoomPlans = 3;
 
-// The geometric mean of the corrections' scales: above 1 when the path zooms
-// in beyond the crop on average.
-double mean_correction_scale(const std::vector<Similarity>& views, const std::vector<Similarity>& intended) {
-    if (views.empty()) return 1.0;
-    double sum = 0.0;
-    for (size_t k = 0; k < views.size(); ++k) sum += std::log(intended[k].inverse().after(views[k]).scale());
-    return std::exp(sum / static_cast<double>(views.size()));
-}
-
 std::vector<double> held_frames(const std::vector<Similarity>& views, const std::vector<size_t>& shots, int w,
                                 int h) {
     const double r = std::hypot(w, h) * 0.5;
@@ -132,16 +123,12 @@ std::vector<double> held_frames(const std::vector<Similarity>& views, const std:
 // straight or parabolic with short turns, which a viewer (and the 1 s
 // residual-shake measure) sees as small jerks; rounded, they are steadier
 // than either part alone at the same crop (docs/camera_path.md). `room` is
-// the crop the path may use.
+// the crop the path may use, `hold` the lock's D1 gains (held_frames).
 void smooth_l1(RenderPlan& plan, const RenderParams& p, const std::vector<size_t>& shots, bool crop, double room,
-               int w, int h, L1WarmStart& warm) {
+               const std::vector<double>& hold, int w, int h, L1WarmStart& warm) {
     L1PathParams lp;
     lp.max_correction[0] = lp.max_correction[1] = p.max_shift;
     lp.max_correction[2] = p.max_angle * M_PI / 180.0 * std::hypot(w, h) * 0.5;
-    std::vector<double> hold;
-    if (p.lock == "on") hold.assign(plan.views.size(), kHoldGain);
-    else if (p.lock == "auto") hold = held_frames(plan.views, shots, w, h);
-    plan.held_frames = static_cast<int>(std::count(hold.begin(), hold.end(), kHoldGain));
     const int radius = static_cast<int>(std::lround(p.smoothing * p.smoothness / 50.0));
     // A held frame's crop may overscan (kHoldOverscan); only with
     // border=crop: painted borders get their room from the budget already.
@@ -161,13 +148,25 @@ void smooth_l1(RenderPlan& plan, const RenderParams& p, const std::vector<size_t
     }
 }
 
-// The crop zoom of the planned path: the least that hides every border
-// (auto), at most `room`; or `room` itself.
-double crop_zoom(const RenderPlan& plan, double room, bool auto_zoom, int w, int h) {
-    if (!auto_zoom) return room;
-    double z = 1.0;
-    for (const auto& c : corrections(plan.views, plan.intended)) z = std::max(z, required_zoom(c, w, h));
-    return std::min(z, room);
+// The zoom of the planned path: its crop (the least that hides every border
+// with the automatic zoom, at most `room`; else `room` itself) and the mean
+// view zoom, the crop times the geometric mean of the corrections' scales
+// (above 1 when the path zooms in beyond the crop on average).
+struct PathZoom {
+    double crop = 1.0, mean = 1.0;
+};
+
+PathZoom path_zoom(const RenderPlan& plan, double room, bool auto_zoom, int w, int h) {
+    PathZoom z;
+    double sum = 0.0;
+    const auto cs = corrections(plan.views, plan.intended);
+    for (const auto& c : cs) {
+        if (auto_zoom) z.crop = std::max(z.crop, required_zoom(c, w, h));
+        sum += std::log(c.scale());
+    }
+    z.crop = auto_zoom ? std::min(z.crop, room) : room;
+    z.mean = z.crop * (cs.empty() ? 1.0 : std::exp(sum / static_cast<double>(cs.size())));
+    return z;
 }
 
 // The largest crop r <= target whose path has a mean view zoom
@@ -179,14 +178,13 @@ double crop_zoom(const RenderPlan& plan, double room, bool auto_zoom, int w, int
 // docs/camera_path.md; a 208x160 clip needed three.
 template <class PlanPath>
 double fit_mean_zoom(RenderPlan& plan, double target, bool auto_zoom, int w, int h, PlanPath&& plan_path) {
-    auto mean_zoom = [&](double r) {
-        return crop_zoom(plan, r, auto_zoom, w, h) * mean_correction_scale(plan.views, plan.intended);
-    };
+    auto mean_zoom = [&](double r) { return path_zoom(plan, r, auto_zoom, w, h).mean; };
     const double ok = target * (1.0 + kMeanZoomTolerance), close = target * (1.0 - 5.0 * kMeanZoomTolerance);
-    double hi = target, v_hi = mean_zoom(target);  // fails, unless it passes at once
+    const PathZoom first = path_zoom(plan, target, auto_zoom, w, h);
+    double hi = target, v_hi = first.mean;  // fails, unless it passes at once
     if (v_hi <= ok) return target;
     double lo = 0.0, v_lo = 0.0;  // lo = 0: no passing crop found yet
-    double r = std::max(1.0, target / mean_correction_scale(plan.views, plan.intended)), current = target;
+    double r = std::max(1.0, target / (first.mean / first.crop)), current = target;
     double r_prev = target, v_prev = v_hi;
     for (int pass = 0; pass < kMeanZoomPlans; ++pass) {
         plan_path(r);
@@ -236,10 +234,14 @@ RenderPlan plan_render(const AnalysisLog& log, const RenderParams& p) {
     // The crop the path may use: the zoom asked for, or the budget; with
     // painted borders (l1) the budget is room to smooth in, not a zoom.
     double room = crop && p.zoom >= 1.0 ? p.zoom : l1 ? std::max(budget, p.zoom) : budget;
+    std::vector<double> hold;  // the lock: the same for every plan
+    if (l1 && p.lock == "on") hold.assign(plan.views.size(), kHoldGain);
+    else if (l1 && p.lock == "auto") hold = held_frames(plan.views, shots, w, h);
+    plan.held_frames = static_cast<int>(std::count(hold.begin(), hold.end(), kHoldGain));
     L1WarmStart warm;  // the re-plans start from the first plan's LP bases
     auto plan_path = [&](double r) {
         if (l1) {
-            smooth_l1(plan, p, shots, crop, r, w, h, warm);
+            smooth_l1(plan, p, shots, crop, r, hold, w, h, warm);
         } else {
             plan.intended = smoother->smooth_path(plan.views, shots);
             if (crop)  // kept inside the crop, automatic or given
@@ -255,8 +257,7 @@ RenderPlan plan_render(const AnalysisLog& log, const RenderParams& p) {
     if (crop) room = fit_mean_zoom(plan, room, auto_zoom, w, h, plan_path);
 
     const auto raw = corrections(plan.views, plan.intended);
-    plan.zoom = crop_zoom(plan, room, auto_zoom, w, h);
-    if (!crop) plan.zoom = p.zoom >= 1.0 ? p.zoom : 1.0;
+    plan.zoom = crop ? path_zoom(plan, room, auto_zoom, w, h).crop : p.zoom >= 1.0 ? p.zoom : 1.0;
     plan.corrections.reserve(raw.size());
     for (const auto& c : raw) plan.corrections.push_back(zoom_about_centre(plan.zoom).after(c));
     return plan;

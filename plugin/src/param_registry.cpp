@@ -270,7 +270,7 @@ std::vector<Entry> render_entries() {
         E("fill_fallback", kRender, AT(std::string, fill.fallback), "extrapolate|replicate|black",
           "border=fill: what no frame of the window covers"),
         I("fill_feather", kRender, AT(int, fill.feather), 1, 256, "border=fill: width of the soft seams, pixels"),
-        common(D("zoom", kRender, AT(double, render.zoom), 0, 4, "fixed zoom >= 1 (with border=crop and smoother=l1: the mean view zoom), or 0 = automatic (crop)")),
+        common(D("zoom", kRender, AT(double, render.zoom), 0, 4, "fixed zoom >= 1 (with border=crop: the mean view zoom), or 0 = automatic (crop)")),
         D("max_zoom", kRender, AT(double, render.max_zoom), 1, 4,
           "largest automatic zoom; corrections are limited to fit it"),
         I("zoom_reference", kRender, AT(int, render.zoom_reference), 0, 1000,

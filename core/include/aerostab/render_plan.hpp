@@ -18,7 +18,7 @@ struct RenderParams {
     // radius of the Gaussian that rounds the L1 path's joints (0 = none).
     int smoothing = 15;
     std::string border = "crop"; // black | replicate | crop
-    double zoom = 0.0;           // 0 = automatic (crop only), else a fixed zoom >= 1 (l1 + crop: the mean view zoom)
+    double zoom = 0.0;           // 0 = automatic (crop only), else a fixed zoom >= 1 (border=crop: the mean view zoom)
     double max_zoom = 1.1;       // upper bound of the automatic zoom; corrections are limited to fit it
     // Automatic zoom: vid.stab's rule (optzoom=1) on our own motion: the zoom
     // that hides the translations of 98% of the corrections a Gaussian of
