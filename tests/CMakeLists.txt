@@ -50,7 +50,8 @@ target_link_libraries(parser_regression_tests PRIVATE aerostab_core aerostab_eva
 gtest_discover_tests(parser_regression_tests DISCOVERY_TIMEOUT 60)
 
 add_executable(plugin_tests test_plugin_abi.cpp test_plugin_objects.cpp test_plugin_planar.cpp test_plugin_stale_log.cpp
-  test_plugin_fill.cpp)
+  test_plugin_fill.cpp test_frame_fingerprint.cpp ${PROJECT_SOURCE_DIR}/plugin/src/frame_fingerprint.cpp)
+target_include_directories(plugin_tests PRIVATE ${PROJECT_SOURCE_DIR}/plugin/src)
 target_link_libraries(plugin_tests PRIVATE aerostab_plugin_abi GTest::gtest_main ${CMAKE_DL_LIBS} ${OpenCV_LIBS})
 target_compile_definitions(plugin_tests PRIVATE AEROSTAB_PLUGIN_PATH="$<TARGET_FILE:aerostab_plugin>")
 add_dependencies(plugin_tests aerostab_plugin)

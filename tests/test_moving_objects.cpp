@@ -680,6 +680,47 @@ TEST(CameraMotion, StaticCameraStaysStill) {
     for (size_t k = 0; k < r.log.frames.size(); ++k) EXPECT_TRUE(one_thread.log.frames[k] == r.log.frames[k]) << k;
 }
 
+// The estimator tracks frame k + 1 beside the detection of frame k when the
+// caller has pushed ahead (as the plugin does); that must give exactly what
+// one frame at a time gives (push, then wait for its analysis: nothing is
+// ready to track ahead), motions and tracks alike.
+TEST(CameraMotion, TrackingBesideDetectionChangesNothing) {
+    SceneSpec s;
+    s.seed = 5;
+    s.size = {320, 240};
+    s.frames = 40;
+    s.camera.pan = {1.5, 0.5};
+    const Clip c = fixture::make_clip(fixture::world_image(kSamples, 0), s);
+    auto run = [&](bool all_at_once, StageTimes& times) {
+        AnalysisParams ap;
+        ap.threads = 2;
+        Analyzer a(ap, c.size);
+        std::vector<FrameRecord> out;
+        FrameAnalysis fa;
+        if (all_at_once) {
+            for (const auto& f : c.frames) a.push(f);
+            while (a.next(fa, true)) out.push_back(fa.record);
+        } else {
+            for (const auto& f : c.frames) out.push_back(a.analyze(f).record);
+        }
+        const auto objects = a.finish_objects(static_cast<int64_t>(out.size()));
+        for (size_t k = 0; k < out.size(); ++k) out[k].objects = objects[k];
+        times = a.stage_times();
+        return out;
+    };
+    StageTimes t_one, t_all;
+    const auto one = run(false, t_one), all = run(true, t_all);
+    EXPECT_EQ(t_one.ahead, 0);
+    EXPECT_GE(t_all.ahead, s.frames / 2) << "the caller pushed ahead: most frames are tracked beside a detection";
+    ASSERT_EQ(one.size(), all.size());
+    size_t objects = 0;
+    for (size_t k = 0; k < one.size(); ++k) {
+        EXPECT_TRUE(one[k] == all[k]) << "frame " << k;
+        objects += one[k].objects.size();
+    }
+    EXPECT_GT(objects, 0u) << "the clip's movers are tracked";
+}
+
 // ---------------------------------------------------------------------------
 // The `aeroeval synth --scene` clips (eval/README.md), made in memory (no
 // H.264 round trip): what users will feed the detector. Short clips keep the

@@ -95,7 +95,9 @@ TEST(PointTracker, AnalyzerTrackingAgreesWithMatchingAndFallsBackOnAJump) {
     const std::vector<Similarity> steps = {Similarity::from_params(1.005, 0.01, 4.3, -2.7),
                                            Similarity::from_params(0.997, -0.008, -3.1, 5.6),
                                            Similarity::from_params(1.0, 0.0, 150.0, 90.0),  // a jerk of ~175 px
-                                           Similarity::from_params(1.002, 0.004, 2.0, 1.0)};
+                                           Similarity::from_params(1.002, 0.004, 2.0, 1.0),
+                                           Similarity::from_params(0.998, -0.003, -2.5, 1.5),
+                                           Similarity::from_params(1.001, 0.002, 3.0, -1.0)};
     a.analyze(view(pose));
     b.analyze(view(pose));
     for (size_t k = 0; k < steps.size(); ++k) {
@@ -108,8 +110,12 @@ TEST(PointTracker, AnalyzerTrackingAgreesWithMatchingAndFallsBackOnAJump) {
         EXPECT_LT(corner_distance(ra.motion(), steps[k], world.cols, world.rows), 0.3) << "frame " << k + 1;
         EXPECT_LT(corner_distance(ra.motion(), rb.motion(), world.cols, world.rows), 0.3) << "frame " << k + 1;
     }
-    EXPECT_GE(a.stage_times().fallbacks, 1);  // the jerk
-    EXPECT_EQ(a.stage_times().frames, 5);
+    // The jerk, and only the jerk: the frames after it are tracked again (the
+    // fallback's frame hands its own corners on to the next one, and the one
+    // after the jerk, which the jerk's motion mispredicts, is tracked from no
+    // motion instead).
+    EXPECT_EQ(a.stage_times().fallbacks, 1);
+    EXPECT_EQ(a.stage_times().frames, 7);
     AnalysisParams bad;
     bad.tracking = "optical";
     EXPECT_THROW(Analyzer(bad, world.size()), std::invalid_argument);

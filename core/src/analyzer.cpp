@@ -12,6 +12,7 @@
 #include "aerostab/box_geometry.hpp"
 #include "aerostab/frame_preparation.hpp"
 #include "aerostab/matcher.hpp"
+#include "aerostab/planar.hpp"
 
 namespace aerostab {
 
@@ -32,6 +33,18 @@ private:
 
 double ms_since(std::chrono::steady_clock::time_point t) {
     return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t).count();
+}
+
+// Where `motion` (centred about ca) expects a point of the frame before: the LK start.
+std::function<cv::Point2f(const cv::Point2f&)> predictor(const Similarity& motion, cv::Point2d ca) {
+    return [motion, ca](const cv::Point2f& q) {
+        const cv::Point2d p = motion.apply(cv::Point2d(q.x, q.y) - ca) + ca;
+        return cv::Point2f(static_cast<float>(p.x), static_cast<float>(p.y));
+    };
+}
+
+bool same(const Similarity& x, const Similarity& y) {
+    return x.a == y.a && x.b == y.b && x.tx == y.tx && x.ty == y.ty;
 }
 
 }  // namespace
@@ -61,10 +74,12 @@ Analyzer::Analyzer(const AnalysisParams& params, cv::Size frame_size)
         if (!detectors_.back()) throw std::invalid_argument("unknown feature detector '" + params.detector + "'");
     }
     max_in_flight_ = 2 * static_cast<size_t>(n);
+    max_slots_ = 2 * max_in_flight_;  // prepared frames waiting for the estimator count here
     if (params.detect_objects) objects_ = std::make_unique<MovingObjectDetector>(params.objects, analysis_size_);
     if (objects_ && params.objects.exclude_moving)
         exclusion_ = std::make_unique<DetectorMotionExclusion>(*objects_, params.objects.min_background_share);
     for (int i = 0; i < n; ++i) workers_.emplace_back([this, i] { worker(*detectors_[i]); });
+    estimator_ = std::thread([this] { estimator(); });
 }
 
 Analyzer::~Analyzer() {
@@ -73,7 +88,9 @@ Analyzer::~Analyzer() {
         stop_ = true;
     }
     work_cv_.notify_all();
+    done_cv_.notify_all();
     for (auto& t : workers_) t.join();
+    estimator_.join();
 }
 
 void Analyzer::worker(FeatureDetector& detector) {
@@ -88,13 +105,20 @@ void Analyzer::worker(FeatureDetector& detector) {
         });
         if (stop_) return;
         job->claimed = true;
-        const cv::Mat gray = job->gray;
+        const cv::Mat raw = job->raw;
+        const bool luma = job->luma, full_range = job->full_range;
+        const int bits = job->luma_bits;
         lock.unlock();
         const auto start = std::chrono::steady_clock::now();
+        cv::Mat gray, thumb;
         Features f;
         TrackFrame track;
         std::exception_ptr err;
+        double prepare_ms = 0.0;
         try {
+            gray = analysis_gray(luma ? luma_to_grey(raw, full_range, bits) : raw, analysis_size_);
+            cv::resize(gray, thumb, cv::Size(16, 12), 0, 0, cv::INTER_AREA);
+            prepare_ms = ms_since(start);
             if (lk_) track = prepare_track_frame(gray, params_.tracker);
             else f = detector.detect(gray);
         } catch (...) {
@@ -102,8 +126,12 @@ void Analyzer::worker(FeatureDetector& detector) {
         }
         const double ms = ms_since(start);
         lock.lock();
-        times_.features += ms;
+        times_.prepare += prepare_ms;
+        times_.features += ms - prepare_ms;
         // std::deque keeps element addresses stable under push_back/pop_front of other elements.
+        job->raw.release();
+        job->gray = gray;
+        job->thumb = thumb;
         job->features = std::move(f);
         job->track = std::move(track);
         job->error = err;
@@ -116,55 +144,98 @@ void Analyzer::worker(FeatureDetector& detector) {
 void Analyzer::push(const cv::Mat& frame) {
     if (frame.size() != frame_size_ || frame.depth() != CV_8U)
         throw std::invalid_argument("frame does not match the analysis geometry");
+    if (frame.channels() != 1 && frame.channels() != 3 && frame.channels() != 4)
+        throw std::invalid_argument("unsupported channel count");
+    Slot s;
     const auto start = std::chrono::steady_clock::now();
-    const cv::Mat small = analysis_gray(frame, analysis_size_);
-    cv::Mat thumb;
-    cv::resize(small, thumb, cv::Size(16, 12), 0, 0, cv::INTER_AREA);
+    s.raw = frame.clone();  // the caller's buffer is not ours to keep
     const double ms = ms_since(start);
+    {
+        std::lock_guard<std::mutex> lock(mutex_);
+        times_.prepare += ms;
+    }
+    enqueue(std::move(s));
+}
+
+void Analyzer::push_luma(const cv::Mat& y, bool full_range, int bits) {
+    const bool deep = bits > 8;
+    if (y.size() != frame_size_ || y.channels() != 1 || y.depth() != (deep ? CV_16U : CV_8U) || bits < 8 || bits > 16)
+        throw std::invalid_argument("luma plane does not match the analysis geometry");
+    Slot s;
+    const auto start = std::chrono::steady_clock::now();
+    s.raw = y.clone();
+    const double ms = ms_since(start);
+    s.luma = true;
+    s.full_range = full_range;
+    s.luma_bits = bits;
+    {
+        std::lock_guard<std::mutex> lock(mutex_);
+        times_.prepare += ms;
+    }
+    enqueue(std::move(s));
+}
+
+// The grey copy, the downscale and the thumbnail are the workers' (they were
+// 3-5 ms a 1080p frame in the caller's thread, which pass 1's speed hangs on).
+void Analyzer::enqueue(Slot s) {
     std::unique_lock<std::mutex> lock(mutex_);
-    times_.prepare += ms;
-    // Wait for detection to keep up; finished slots wait for next() in the
-    // caller's thread, so they do not count.
+    // Wait for the workers to keep up, and the estimator.
     done_cv_.wait(lock, [&] {
         size_t busy = 0;
         for (const auto& sl : slots_) busy += !sl.done;
-        return busy < max_in_flight_;
+        return busy < max_in_flight_ && slots_.size() < max_slots_;
     });
-    Slot s;
     s.index = next_index_++;
-    s.thumb = thumb;
-    s.gray = small;
     slots_.push_back(std::move(s));
     work_cv_.notify_one();
 }
 
+void Analyzer::estimator() {
+    std::unique_lock<std::mutex> lock(mutex_);
+    for (;;) {
+        done_cv_.wait(lock, [&] { return stop_ || (!slots_.empty() && slots_.front().done); });
+        if (stop_) return;
+        Slot s = std::move(slots_.front());
+        slots_.pop_front();
+        estimating_ = true;
+        lock.unlock();
+        done_cv_.notify_all();  // room for another push
+        Result r;
+        r.error = s.error;
+        if (!r.error) {
+            try {
+                r.analysis = estimate(s.index, std::move(s.features), std::move(s.track), s.gray, s.thumb);
+            } catch (...) {
+                r.error = std::current_exception();
+            }
+        }
+        lock.lock();
+        // The workers' stages are counted in times_ itself; every other is the estimator's.
+        const double prepare = times_.prepare, features = times_.features;
+        times_ = est_times_;
+        times_.prepare = prepare;
+        times_.features = features;
+        results_.push_back(std::move(r));
+        estimating_ = false;
+        result_cv_.notify_all();
+    }
+}
+
 bool Analyzer::next(FrameAnalysis& out, bool wait) {
-    Features cur;
-    TrackFrame track;
-    cv::Mat gray, thumb;
-    int64_t index;
+    Result r;
     {
         std::unique_lock<std::mutex> lock(mutex_);
-        if (slots_.empty()) return false;
-        if (!slots_.front().done) {
-            if (!wait) return false;
-            done_cv_.wait(lock, [&] { return slots_.front().done; });
+        const auto pending = [&] { return !slots_.empty() || estimating_; };
+        if (results_.empty()) {
+            if (!wait || !pending()) return false;
+            result_cv_.wait(lock, [&] { return !results_.empty() || !pending(); });
+            if (results_.empty()) return false;
         }
-        Slot& s = slots_.front();
-        if (s.error) {
-            const auto e = s.error;
-            slots_.pop_front();
-            std::rethrow_exception(e);
-        }
-        cur = std::move(s.features);
-        track = std::move(s.track);
-        gray = s.gray;
-        thumb = s.thumb;
-        index = s.index;
-        slots_.pop_front();
+        r = std::move(results_.front());
+        results_.pop_front();
     }
-    done_cv_.notify_all();  // room for another push
-    out = estimate(index, std::move(cur), std::move(track), gray, thumb);
+    if (r.error) std::rethrow_exception(r.error);
+    out = std::move(r.analysis);
     return true;
 }
 
@@ -242,30 +313,92 @@ Analyzer::PlaneFit Analyzer::plane_fit(const std::vector<cv::Point2d>& src, cons
     return out;
 }
 
-Correspondences Analyzer::match_fallback(const cv::Mat& base_gray, const cv::Mat& gray, Features& cur) {
+Correspondences Analyzer::match_fallback(const cv::Mat& base_gray, const cv::Mat& gray, const TrackFrame& track,
+                                         Features& cur) {
     const Features base = fallback_detector_->detect(base_gray);
     cur = fallback_detector_->detect(gray);
-    return match_ratio(base, cur, params_.ratio);
+    Correspondences m = match_ratio(base, cur, params_.ratio);
+    // The next frame tracks this one's own corners, added after the matched
+    // keypoints (which keep their indices). Tracking only carries points
+    // with class_id >= 0: with the descriptor keypoints alone it found
+    // nothing to follow, and every later frame fell back too (SIFT in each
+    // frame: 130 ms instead of 8 at 1080p, from the first cut or jerk on).
+    for (auto& k : cur.keypoints) k.class_id = -1;
+    const auto seeds = seed_points(track, params_.tracker);
+    cur.keypoints.insert(cur.keypoints.end(), seeds.begin(), seeds.end());
+    cur.descriptors.release();  // no longer one per keypoint; tracking needs none
+    return m;
 }
 
-Correspondences Analyzer::track_into(const TrackFrame& track, const cv::Mat& gray, bool bridged, Features& cur) {
-    if (bridged) return match_fallback(ref_gray_, gray, cur);
-    const cv::Point2d ca((analysis_size_.width - 1) * 0.5, (analysis_size_.height - 1) * 0.5);
+Correspondences Analyzer::track_into(int64_t index, const TrackFrame& track, const cv::Mat& gray, bool bridged,
+                                     Features& cur) {
+    if (bridged) return match_fallback(ref_gray_, gray, track, cur);
     const Similarity motion = have_last_motion_ ? last_motion_ : Similarity{};
-    Correspondences m = track_points(prev_track_, prev_.keypoints, track, params_.tracker,
-                                     [&](const cv::Point2f& q) {
-                                         const cv::Point2d p = motion.apply(cv::Point2d(q.x, q.y) - ca) + ca;
-                                         return cv::Point2f(static_cast<float>(p.x), static_cast<float>(p.y));
-                                     },
-                                     cur.keypoints);
+    Correspondences m;
+    if (ahead_ && ahead_->index == index && same(ahead_->motion, motion)) {  // tracked beside the last detection
+        m = std::move(ahead_->matches);
+        cur.keypoints = std::move(ahead_->tracked);
+        est_times_.matching += ahead_->ms;
+        ++est_times_.ahead;
+    } else {
+        m = track_points(prev_track_, prev_.keypoints, track, params_.tracker, predictor(motion, centre()),
+                         cur.keypoints);
+    }
+    ahead_.reset();
     // Few survivors: a jump LK could not follow, or another scene. Descriptors
     // find the first; the second fails there too and becomes a cut.
     const size_t enough = std::max<size_t>(4 * static_cast<size_t>(params_.ransac.min_inliers), prev_.keypoints.size() / 5);
+    if (m.prev.size() < enough && !same(motion, Similarity{})) {
+        // The start was the last motion: after a jerk that is far off, while
+        // the camera is back to its slow motion. Tracking from no motion costs
+        // a tenth of the descriptors.
+        std::vector<cv::KeyPoint> kept;
+        Correspondences still = track_points(prev_track_, prev_.keypoints, track, params_.tracker,
+                                             predictor(Similarity{}, centre()), kept);
+        if (still.prev.size() >= enough) {
+            cur.keypoints = std::move(kept);
+            return still;
+        }
+    }
     if (m.prev.size() < enough) {
-        ++times_.fallbacks;
-        return match_fallback(prev_gray_, gray, cur);
+        ++est_times_.fallbacks;
+        return match_fallback(prev_gray_, gray, track, cur);
     }
     return m;
+}
+
+std::future<Analyzer::TrackAhead> Analyzer::track_ahead(int64_t index, bool blank, const Features& cur,
+                                                        const TrackFrame& track, const Similarity& motion) {
+    if (!lk_ || blank) return {};  // after a blank frame the next one may be bridged
+    TrackFrame next;
+    {
+        std::lock_guard<std::mutex> lock(mutex_);
+        if (slots_.empty()) return {};
+        const Slot& s = slots_.front();
+        if (s.index != index + 1 || !s.done || s.error) return {};
+        next = s.track;
+    }
+    if (static_cast<int>(next.corners.size()) < params_.min_features) return {};  // blank: nothing is tracked into it
+    return std::async(std::launch::async, [this, index, motion, prev = track, points = cur.keypoints,
+                                           next = std::move(next)] {
+        const auto start = std::chrono::steady_clock::now();
+        TrackAhead a;
+        a.index = index + 1;
+        a.motion = motion;
+        a.matches = track_points(prev, points, next, params_.tracker, predictor(motion, centre()), a.tracked);
+        a.ms = ms_since(start);
+        return a;
+    });
+}
+
+void Analyzer::take_ahead(std::future<TrackAhead>& ahead, std::optional<TrackAhead>& into) {
+    into.reset();
+    if (!ahead.valid()) return;
+    try {
+        into = ahead.get();
+    } catch (...) {
+        // The frame's own turn tracks it again, and reports what fails then.
+    }
 }
 
 void Analyzer::remember(int64_t index, bool blank, Features cur, TrackFrame track, const cv::Mat& gray,
@@ -288,14 +421,14 @@ cv::Point2d Analyzer::centre() const {
     return {(analysis_size_.width - 1) * 0.5, (analysis_size_.height - 1) * 0.5};
 }
 
-Correspondences Analyzer::correspond(const Features& base, bool bridged, bool blank, Features& cur,
+Correspondences Analyzer::correspond(int64_t index, const Features& base, bool bridged, bool blank, Features& cur,
                                      const TrackFrame& track, const cv::Mat& gray) {
-    const StageClock clock(times_.matching);
+    const StageClock clock(est_times_.matching);
     const cv::Point2d ca = centre();
     Correspondences m;
     bool full = !lk_;
     if (lk_) {
-        if (!blank) m = track_into(track, gray, bridged, cur);
+        if (!blank) m = track_into(index, track, gray, bridged, cur);
         else cur.keypoints.clear();  // nothing to follow on a blank frame
     } else if (params_.match_radius > 0.0 && have_last_motion_ && !bridged) {
         const Similarity back = last_motion_.inverse();
@@ -358,7 +491,7 @@ cv::Matx33d Analyzer::MotionFit::registration(cv::Point2d ca) const {
 }
 
 Analyzer::MotionFit Analyzer::fit_motion(FrameAnalysis& r, const Features& cur, const MotionExclusion& exclusion) {
-    const StageClock clock(times_.ransac);
+    const StageClock clock(est_times_.ransac);
     const cv::Point2d ca = centre();
     const size_t n = r.matches.prev.size();
     MotionFit f;
@@ -421,7 +554,7 @@ void Analyzer::refit_without_moving(FrameAnalysis& r, const Features& cur, const
 void Analyzer::detect(FrameAnalysis& r, int64_t index, const Features& cur, const cv::Mat& gray, bool restart,
                       const MotionFit* fit, bool good) {
     if (!objects_) return;
-    const StageClock clock(times_.detection);
+    const StageClock clock(est_times_.detection);
     FrameDetections fd = restart || !fit
                              ? objects_->process(index, {}, cur, gray, cv::Matx33d::eye(), false, {})
                              : objects_->process(index, r.matches, cur, gray, fit->registration(centre()), good,
@@ -438,7 +571,7 @@ FrameAnalysis Analyzer::estimate(int64_t index, Features cur, TrackFrame track, 
                                  const cv::Mat& thumb) {
     FrameAnalysis r;
     r.record.index = index;
-    ++times_.frames;
+    ++est_times_.frames;
     // With tracking, a frame's texture is told by its own corners (tracked
     // points may linger on a frame that faded to black).
     const bool blank = lk_ ? static_cast<int>(track.corners.size()) < params_.min_features
@@ -451,7 +584,9 @@ FrameAnalysis Analyzer::estimate(int64_t index, Features cur, TrackFrame track, 
         r.record.flags = kFlagFirst;
         r.record.confidence = 1.0;
         if (lk_) cur.keypoints = seed_points(track, params_.tracker);
+        auto ahead = track_ahead(index, blank, cur, track, Similarity{});
         detect(r, index, cur, gray, true, nullptr, false);
+        take_ahead(ahead, ahead_);
         remember(index, blank, std::move(cur), std::move(track), gray, thumb);
         return r;
     }
@@ -459,7 +594,7 @@ FrameAnalysis Analyzer::estimate(int64_t index, Features cur, TrackFrame track, 
     // the motion across the gap is measured (flag "bridge"), not guessed.
     const bool bridged = prev_blank && ref_index_ && index - *ref_index_ <= params_.max_bridge &&
                          index - *ref_index_ > 1;
-    r.matches = correspond(bridged ? ref_ : prev_, bridged, blank, cur, track, gray);
+    r.matches = correspond(index, bridged ? ref_ : prev_, bridged, blank, cur, track, gray);
     r.record.matches = static_cast<int>(r.matches.prev.size());
     // Bridged matches start from an older frame: nothing is left out, and the
     // detector's chains restart.
@@ -475,7 +610,12 @@ FrameAnalysis Analyzer::estimate(int64_t index, Features cur, TrackFrame track, 
     const cv::Mat& before = prev_blank ? ref_thumb_ : prev_thumb;
     const bool cut = !ok && !blank && params_.cut_similarity > 0.0 && !before.empty() &&
                      thumb_correlation(before, thumb) < params_.cut_similarity;
+    // The motion the next frame's tracking starts from: this one's, if it
+    // becomes the last good motion below.
+    const Similarity next_motion = good && !bridged ? fit.model : have_last_motion_ ? last_motion_ : Similarity{};
+    auto ahead = track_ahead(index, blank, cur, track, next_motion);
     detect(r, index, cur, gray, bridged, &fit, good);
+    take_ahead(ahead, ahead_);
     remember(index, blank, std::move(cur), std::move(track), gray, thumb);
     if (cut) {
         r.record.flags |= kFlagCut;
@@ -524,6 +664,11 @@ void Analyzer::record_motion(const Similarity& m, int inlier_count, FrameRecord&
 std::vector<std::vector<ObjectRecord>> Analyzer::finish_objects(int64_t frame_count) {
     std::vector<std::vector<ObjectRecord>> out(static_cast<size_t>(std::max<int64_t>(0, frame_count)));
     if (!objects_) return out;
+    {
+        // The estimator's last frame is done with the detector.
+        std::unique_lock<std::mutex> lock(mutex_);
+        result_cv_.wait(lock, [&] { return slots_.empty() && !estimating_; });
+    }
     const double fx = double(frame_size_.width) / analysis_size_.width;
     const double fy = double(frame_size_.height) / analysis_size_.height;
     for (const FinishedTrack& t : objects_->finish())

@@ -240,7 +240,7 @@ ResidualScores score_residuals(const MovingObjectParams& p, cv::Size analysis_si
     // across the epipolar lines: structure above the ground moves along them.
     std::vector<double> test(n * nw, std::nan(""));
     for (size_t i = 0; i < n * nw; ++i)
-        if (!std::isnan(c.e[i].x)) test[i] = std::hypot(c.e[i].x, c.e[i].y);
+        if (!std::isnan(c.e[i].x)) test[i] = std::sqrt(c.e[i].x * c.e[i].x + c.e[i].y * c.e[i].y);  // not hypot: 3% of pass 1
     std::vector<uint8_t> skip(nw, 0);
     const bool depth = p.parallax && p.rule != "mean" && static_world_test(c, s, test, skip);
     window_thresholds(c, test, skip, s);

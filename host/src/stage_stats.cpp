@@ -56,7 +56,12 @@ void print_stats(int pass, int64_t frames, const StageTimes& t, const std::strin
     print_stage(pass, "plugin", frames, t.plugin * 1e3);
     if (pass == 2) print_stage(pass, "encode", frames, t.encode * 1e3);
     int64_t n = frames;
-    for (const auto& [name, ms] : parse_stage_times(plugin_text, n)) print_stage(pass, name, n, ms);
+    for (const auto& [name, ms] : parse_stage_times(plugin_text, n)) {
+        if (name == "fallbacks")  // a count, not milliseconds
+            std::fprintf(stderr, "[stats] pass=%d fallbacks=%lld frames=%lld\n", pass, (long long)ms, (long long)n);
+        else
+            print_stage(pass, name, n, ms);
+    }
 }
 
 }  // namespace aerohost

@@ -123,7 +123,7 @@ aerostab_status api_analyze_frame(aerostab_instance* inst, const aerostab_frame*
         } else {
             // Y is the grey image: no colour conversion (levels only, see luma_to_grey).
             const cv::Mat y = wrap_planes(inst, frame)[0];
-            inst->analyzer->push(luma_to_grey(y, inst->full_range, inst->planes[0].bits));
+            inst->analyzer->push_luma(y, inst->full_range, inst->planes[0].bits);
         }
         inst->times.push_back(frame->timestamp);
         inst->fingerprints.push_back(fingerprint_of(inst, frame));

@@ -28,16 +28,19 @@ namespace {
 
 constexpr const char* kVersion = "aerostab 0.1.0";
 
-// "frames=N name=ms ...": CPU milliseconds per stage over the last pass
-// (all threads), for aerohost --stats.
+// "frames=N name=ms ... fallbacks=F": CPU milliseconds per stage over the
+// last pass (all threads), and the frames that tracking lost (matched by
+// descriptors instead), for aerohost --stats.
 std::string stage_times_text(const aerostab_instance& inst) {
     char b[256];
     if (inst.rendering_timed) {
         std::snprintf(b, sizeof b, "frames=%lld warp=%.1f", static_cast<long long>(inst.rendered), inst.warp_ms);
     } else {
         const StageTimes& t = inst.analysis_times;
-        std::snprintf(b, sizeof b, "frames=%lld prepare=%.1f features=%.1f matching=%.1f ransac=%.1f detection=%.1f",
-                      static_cast<long long>(t.frames), t.prepare, t.features, t.matching, t.ransac, t.detection);
+        std::snprintf(b, sizeof b,
+                      "frames=%lld prepare=%.1f features=%.1f matching=%.1f ransac=%.1f detection=%.1f fallbacks=%lld",
+                      static_cast<long long>(t.frames), t.prepare, t.features, t.matching, t.ransac, t.detection,
+                      static_cast<long long>(t.fallbacks));
     }
     return b;
 }

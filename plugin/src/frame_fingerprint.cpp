@@ -28,6 +28,10 @@ std::vector<uint8_t> block_means(int w, int h, RowLuma luma) {
     return s;
 }
 
+// The first of `n` pixels that block_means puts in block `c` of `cells`
+// (pixel x is in block x * cells / n).
+int block_start(int c, int cells, int n) { return (c * n + cells - 1) / cells; }
+
 }  // namespace
 
 std::vector<uint8_t> fingerprint_packed(const cv::Mat& pixels, bool rgba) {
@@ -40,7 +44,23 @@ std::vector<uint8_t> fingerprint_packed(const cv::Mat& pixels, bool rgba) {
 }
 
 std::vector<uint8_t> fingerprint_luma(const cv::Mat& y, int bits) {
-    if (y.depth() == CV_8U) return block_means(y.cols, y.rows, [&](int r, int x) { return unsigned(y.ptr<uint8_t>(r)[x]); });
+    if (y.depth() == CV_8U) {
+        // The same means as block_means, each block summed by cv::sum
+        // (vectorized): the pixel loop cost 2.5 ms a 1080p frame in pass 1's
+        // calling thread.
+        std::vector<uint8_t> s(static_cast<size_t>(kFingerprintCols * kFingerprintRows), 0);
+        for (int r = 0; r < kFingerprintRows; ++r) {
+            const int y0 = block_start(r, kFingerprintRows, y.rows), y1 = block_start(r + 1, kFingerprintRows, y.rows);
+            for (int c = 0; c < kFingerprintCols; ++c) {
+                const int x0 = block_start(c, kFingerprintCols, y.cols), x1 = block_start(c + 1, kFingerprintCols, y.cols);
+                const uint64_t n = static_cast<uint64_t>(x1 - x0) * static_cast<uint64_t>(y1 - y0);
+                if (n == 0) continue;
+                const auto sum = static_cast<uint64_t>(cv::sum(y(cv::Rect(x0, y0, x1 - x0, y1 - y0)))[0]);
+                s[static_cast<size_t>(r * kFingerprintCols + c)] = static_cast<uint8_t>((sum + n / 2) / n);
+            }
+        }
+        return s;
+    }
     const int shift = bits - 8;
     return block_means(y.cols, y.rows, [&](int r, int x) { return unsigned(y.ptr<uint16_t>(r)[x]) >> shift; });
 }

@@ -11,6 +11,8 @@
 #include <condition_variable>
 #include <deque>
 #include <exception>
+#include <functional>
+#include <future>
 #include <memory>
 #include <optional>
 #include <mutex>
@@ -83,12 +85,13 @@ struct AnalysisParams {
 // CPU time spent in each stage so far, milliseconds (all threads).
 struct StageTimes {
     int64_t frames = 0;
-    double prepare = 0;    // grey copy and downscale (push)
+    double prepare = 0;    // the copy in push, then grey and downscale (worker threads)
     double features = 0;   // detection (or the tracker's pyramid and corners), worker threads
     double matching = 0;   // correspondences: descriptor matching or LK tracking
     double ransac = 0;     // RANSAC, least squares, the ground's homography
     double detection = 0;  // moving objects
     int64_t fallbacks = 0; // tracking = "lk": frames matched by descriptors because tracking lost them
+    int64_t ahead = 0;     // tracking = "lk": frames tracked beside the detection of the frame before
 };
 
 // Everything the estimate of one frame produced, beyond what the log keeps.
@@ -107,9 +110,16 @@ struct FrameAnalysis {
 };
 
 // Frames go in with push(), in order; analyses come out of next(), in the
-// same order. Detection (the expensive part) runs on worker threads, so
-// several frames are in flight; matching and RANSAC run in the caller's
-// thread inside next(), because each needs the frame before it.
+// same order. Three kinds of thread share the work, so that the caller (a
+// host decoding the next frame) waits on none of it:
+// - workers make each frame's grey copy, pyramid and corners (or keypoints),
+//   several frames in flight;
+// - one estimator thread runs the per-frame chain (correspondences, fit,
+//   moving objects) in frame order, because each step needs the frame
+//   before it;
+// - while it detects the moving objects of frame k, the tracking of frame
+//   k + 1 runs beside it (it needs frame k's points and motion, not its
+//   objects). The results are those of one thread doing it all in order.
 class Analyzer {
 public:
     // Throws std::invalid_argument on an unknown detector/model or bad sizes.
@@ -119,9 +129,12 @@ public:
     Analyzer& operator=(const Analyzer&) = delete;
 
     // frame: 8-bit, 1, 3 (BGR) or 4 (RGBA/BGRA) channels, of frame_size; the
-    // pixels are copied (downscaled grey) before push returns. Blocks while
-    // too many frames are in flight.
+    // pixels are copied before push returns, and made grey and downscaled on
+    // a worker thread. Blocks while too many frames are in flight.
     void push(const cv::Mat& frame);
+    // A luma plane (planar.hpp's luma_to_grey: CV_8U, or CV_16U of `bits`
+    // bits), copied likewise; its levels are stretched on the worker too.
+    void push_luma(const cv::Mat& y, bool full_range, int bits);
     // The next analysis in frame order. With wait, blocks until it is ready;
     // returns false when nothing is pending (or, without wait, not ready yet).
     bool next(FrameAnalysis& out, bool wait);
@@ -134,13 +147,17 @@ public:
     std::vector<std::vector<ObjectRecord>> finish_objects(int64_t frame_count);
 
     cv::Size frame_size() const { return frame_size_; }
-    // Call from the thread that calls next().
     StageTimes stage_times() const;
     cv::Size analysis_size() const { return analysis_size_; }
 
 private:
     struct Slot {
         int64_t index = 0;
+        // The pixels as pushed, until the worker makes `gray` and `thumb` of
+        // them (luma: a Y plane of luma_bits, with its range).
+        cv::Mat raw;
+        bool luma = false, full_range = false;
+        int luma_bits = 8;
         cv::Mat gray;  // analysis resolution (kept for the frame difference with detect_objects)
         cv::Mat thumb; // 16x12 mean luma: tells a scene cut from a failed match
         Features features;
@@ -160,6 +177,23 @@ private:
                        const std::vector<uint8_t>& allowed, double threshold, int similarity_inliers,
                        const std::vector<uint8_t>* leave_out) const;
     void worker(FeatureDetector& detector);  // owns its detector: detectors are not thread-safe
+    void enqueue(Slot s);                      // push's wait for room, then the slot
+    void estimator();                          // the estimator thread: estimate() of each slot, in order
+    // Frame k + 1's tracking, done while frame k's objects are detected.
+    struct TrackAhead {
+        int64_t index = -1;       // of the frame tracked into
+        Similarity motion;        // the prediction it started from
+        Correspondences matches;
+        std::vector<cv::KeyPoint> tracked;
+        double ms = 0.0;
+    };
+    // Starts the tracking of frame index + 1 from frame index (its points in
+    // `cur`, its pyramid in `track`, its motion `motion`) when that frame is
+    // ready and will be tracked into (not blank, not bridged).
+    std::future<TrackAhead> track_ahead(int64_t index, bool blank, const Features& cur, const TrackFrame& track,
+                                        const Similarity& motion);
+    // Waits for `ahead` (if started) and keeps its result in `into`.
+    static void take_ahead(std::future<TrackAhead>& ahead, std::optional<TrackAhead>& into);
     // One frame's estimate, in the caller's thread, in frame order:
     // correspond -> fit_motion (RANSAC, the exclusion stage, the ground's
     // homography) -> plausibility and cuts -> detect -> the record.
@@ -179,8 +213,8 @@ private:
     cv::Point2d centre() const;  // of the analysis frame
     // The correspondences with `base` (descriptor matching) or the frame
     // before (tracking = "lk"); fills cur's points.
-    Correspondences correspond(const Features& base, bool bridged, bool blank, Features& cur, const TrackFrame& track,
-                               const cv::Mat& gray);
+    Correspondences correspond(int64_t index, const Features& base, bool bridged, bool blank, Features& cur,
+                               const TrackFrame& track, const cv::Mat& gray);
     // Fills r's inliers and residuals.
     MotionFit fit_motion(FrameAnalysis& r, const Features& cur, const MotionExclusion& exclusion);
     void refit_without_moving(FrameAnalysis& r, const Features& cur, const MotionExclusion& exclusion, MotionFit& f);
@@ -191,12 +225,15 @@ private:
     void record_motion(const Similarity& m, int inlier_count, FrameRecord& rec) const;
     // tracking = "lk": the correspondences with the frame before (or, after
     // blank frames, the last with texture); fills cur's points.
-    Correspondences track_into(const TrackFrame& track, const cv::Mat& gray, bool bridged, Features& cur);
+    Correspondences track_into(int64_t index, const TrackFrame& track, const cv::Mat& gray, bool bridged,
+                               Features& cur);
     // After a frame's estimate: it becomes the previous frame (and, with
     // texture, the reference for frames after blank ones).
     void remember(int64_t index, bool blank, Features cur, TrackFrame track, const cv::Mat& gray, const cv::Mat& thumb);
-    // Detects and matches keypoints of base_gray and gray (tracking lost).
-    Correspondences match_fallback(const cv::Mat& base_gray, const cv::Mat& gray, Features& cur);
+    // Detects and matches keypoints of base_gray and gray (tracking lost);
+    // cur gets the keypoints, then track's corners for the next frame to track.
+    Correspondences match_fallback(const cv::Mat& base_gray, const cv::Mat& gray, const TrackFrame& track,
+                                   Features& cur);
 
     AnalysisParams params_;
     cv::Size frame_size_, analysis_size_;
@@ -223,15 +260,24 @@ private:
     cv::Mat prev_gray_, ref_gray_;
     std::unique_ptr<FeatureDetector> fallback_detector_;
     bool prev_blank_ = true;
-    StageTimes times_;  // features: under mutex_ (workers); the rest: the caller's thread only
+    std::optional<TrackAhead> ahead_;  // the estimator's: frame k + 1's tracking, done beside frame k
+    StageTimes est_times_;  // the estimator's own stages, copied into times_ after each frame
+    StageTimes times_;      // under mutex_
     int64_t next_index_ = 0;
-    size_t max_in_flight_ = 1;
+    size_t max_in_flight_ = 1, max_slots_ = 1;
 
     mutable std::mutex mutex_;
-    std::condition_variable work_cv_, done_cv_;
+    std::condition_variable work_cv_, done_cv_, result_cv_;
     std::deque<Slot> slots_;
+    struct Result {
+        FrameAnalysis analysis;
+        std::exception_ptr error;
+    };
+    std::deque<Result> results_;  // estimated, waiting for next()
+    bool estimating_ = false;     // the estimator holds a slot
     bool stop_ = false;
     std::vector<std::thread> workers_;
+    std::thread estimator_;
     FrameAnalysis result_;
 };
 
