@@ -146,39 +146,29 @@ void Analyzer::push(const cv::Mat& frame) {
         throw std::invalid_argument("frame does not match the analysis geometry");
     if (frame.channels() != 1 && frame.channels() != 3 && frame.channels() != 4)
         throw std::invalid_argument("unsupported channel count");
-    Slot s;
-    const auto start = std::chrono::steady_clock::now();
-    s.raw = frame.clone();  // the caller's buffer is not ours to keep
-    const double ms = ms_since(start);
-    {
-        std::lock_guard<std::mutex> lock(mutex_);
-        times_.prepare += ms;
-    }
-    enqueue(std::move(s));
+    enqueue(frame, false, false, 8);
 }
 
 void Analyzer::push_luma(const cv::Mat& y, bool full_range, int bits) {
-    const bool deep = bits > 8;
-    if (y.size() != frame_size_ || y.channels() != 1 || y.depth() != (deep ? CV_16U : CV_8U) || bits < 8 || bits > 16)
+    if (y.size() != frame_size_ || y.channels() != 1 || y.depth() != (bits > 8 ? CV_16U : CV_8U) || bits < 8 ||
+        bits > 16)
         throw std::invalid_argument("luma plane does not match the analysis geometry");
-    Slot s;
-    const auto start = std::chrono::steady_clock::now();
-    s.raw = y.clone();
-    const double ms = ms_since(start);
-    s.luma = true;
-    s.full_range = full_range;
-    s.luma_bits = bits;
-    {
-        std::lock_guard<std::mutex> lock(mutex_);
-        times_.prepare += ms;
-    }
-    enqueue(std::move(s));
+    enqueue(y, true, full_range, bits);
 }
 
-// The grey copy, the downscale and the thumbnail are the workers' (they were
-// 3-5 ms a 1080p frame in the caller's thread, which pass 1's speed hangs on).
-void Analyzer::enqueue(Slot s) {
+// Only the copy is made here: the grey image, the downscale and the
+// thumbnail are the workers' (they were 3-5 ms a 1080p frame in the
+// caller's thread, which pass 1's speed hangs on).
+void Analyzer::enqueue(const cv::Mat& pixels, bool luma, bool full_range, int bits) {
+    Slot s;
+    const auto start = std::chrono::steady_clock::now();
+    s.raw = pixels.clone();  // the caller's buffer is not ours to keep
+    const double ms = ms_since(start);
+    s.luma = luma;
+    s.full_range = full_range;
+    s.luma_bits = bits;
     std::unique_lock<std::mutex> lock(mutex_);
+    times_.prepare += ms;
     // Wait for the workers to keep up, and the estimator.
     done_cv_.wait(lock, [&] {
         size_t busy = 0;

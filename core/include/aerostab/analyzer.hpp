@@ -177,7 +177,8 @@ private:
                        const std::vector<uint8_t>& allowed, double threshold, int similarity_inliers,
                        const std::vector<uint8_t>* leave_out) const;
     void worker(FeatureDetector& detector);  // owns its detector: detectors are not thread-safe
-    void enqueue(Slot s);                      // push's wait for room, then the slot
+    // push's copy of the pixels (luma: a Y plane), the wait for room, the slot.
+    void enqueue(const cv::Mat& pixels, bool luma, bool full_range, int bits);
     void estimator();                          // the estimator thread: estimate() of each slot, in order
     // Frame k + 1's tracking, done while frame k's objects are detected.
     struct TrackAhead {
