@@ -102,7 +102,8 @@ std::vector<Entry> analysis_entries() {
           "guided matching: search radius (fraction of the analysis width) around where the last motion predicts each "
           "keypoint; 0 = compare every keypoint with every keypoint"),
         common(I("threads", kAnalysis, AT(int, analysis.threads), 0, 64,
-                 "feature-detection threads in pass 1 (0 = one per core); results do not depend on it")),
+                 "pass 1's worker threads for the grey copies and features (0 = one per core), beside its one estimator "
+                 "thread; results do not depend on it")),
         E("model", kMotion, AT(std::string, analysis.model), "auto|similarity|homography|translation",
           "global motion model: the camera path is the paper's similarity (or a translation); homography also "
           "registers the ground with a homography for moving-object detection (oblique views), auto does so in the "

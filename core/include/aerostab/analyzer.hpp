@@ -71,8 +71,9 @@ struct AnalysisParams {
     // A frame after blank frames is matched against the last frame with
     // texture if that is at most this many frames back (flag "bridge").
     int max_bridge = 15;
-    // Feature detection runs on this many worker threads, frames in flight
-    // at once (0 = one per core). The result does not depend on it.
+    // The grey copies and feature detection run on this many worker threads,
+    // frames in flight at once (0 = one per core), beside the one estimator
+    // thread. The result does not depend on it.
     int threads = 0;
     // Moving-object detection integrated with the motion estimate (paper
     // §4.2, moving_objects.hpp): moving keypoints and remembered object
