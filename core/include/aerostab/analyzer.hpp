@@ -196,7 +196,7 @@ private:
                                         const Similarity& motion);
     // Waits for `ahead` (if started) and keeps its result in `into`.
     static void take_ahead(std::future<TrackAhead>& ahead, std::optional<TrackAhead>& into);
-    // One frame's estimate, in the caller's thread, in frame order:
+    // One frame's estimate, in the estimator thread, in frame order:
     // correspond -> fit_motion (RANSAC, the exclusion stage, the ground's
     // homography) -> plausibility and cuts -> detect -> the record.
     FrameAnalysis estimate(int64_t index, Features cur, TrackFrame track, const cv::Mat& gray, const cv::Mat& thumb);
