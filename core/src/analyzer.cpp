@@ -323,7 +323,7 @@ Correspondences Analyzer::match_fallback(const cv::Mat& base_gray, const cv::Mat
 Correspondences Analyzer::track_into(int64_t index, const TrackFrame& track, const cv::Mat& gray, bool bridged,
                                      Features& cur) {
     if (bridged) return match_fallback(ref_gray_, gray, track, cur);
-    const Similarity motion = have_last_motion_ ? last_motion_ : Similarity{};
+    const Similarity motion = prediction();
     Correspondences m;
     if (ahead_ && ahead_->index == index && same(ahead_->motion, motion)) {  // tracked beside the last detection
         m = std::move(ahead_->matches);
@@ -331,8 +331,7 @@ Correspondences Analyzer::track_into(int64_t index, const TrackFrame& track, con
         est_times_.matching += ahead_->ms;
         ++est_times_.ahead;
     } else {
-        m = track_points(prev_track_, prev_.keypoints, track, params_.tracker, predictor(motion, centre()),
-                         cur.keypoints);
+        m = track_from(track, motion, cur.keypoints);
     }
     ahead_.reset();
     // Few survivors: a jump LK could not follow, or another scene. Descriptors
@@ -343,8 +342,7 @@ Correspondences Analyzer::track_into(int64_t index, const TrackFrame& track, con
         // the camera is back to its slow motion. Tracking from no motion costs
         // a tenth of the descriptors.
         std::vector<cv::KeyPoint> kept;
-        Correspondences still = track_points(prev_track_, prev_.keypoints, track, params_.tracker,
-                                             predictor(Similarity{}, centre()), kept);
+        Correspondences still = track_from(track, Similarity{}, kept);
         if (still.prev.size() >= enough) {
             cur.keypoints = std::move(kept);
             return still;
@@ -355,6 +353,11 @@ Correspondences Analyzer::track_into(int64_t index, const TrackFrame& track, con
         return match_fallback(prev_gray_, gray, track, cur);
     }
     return m;
+}
+
+Correspondences Analyzer::track_from(const TrackFrame& track, const Similarity& start,
+                                     std::vector<cv::KeyPoint>& tracked) const {
+    return track_points(prev_track_, prev_.keypoints, track, params_.tracker, predictor(start, centre()), tracked);
 }
 
 std::future<Analyzer::TrackAhead> Analyzer::track_ahead(int64_t index, bool blank, const Features& cur,
@@ -574,7 +577,7 @@ FrameAnalysis Analyzer::estimate(int64_t index, Features cur, TrackFrame track, 
         r.record.flags = kFlagFirst;
         r.record.confidence = 1.0;
         if (lk_) cur.keypoints = seed_points(track, params_.tracker);
-        auto ahead = track_ahead(index, blank, cur, track, Similarity{});
+        auto ahead = track_ahead(index, blank, cur, track, prediction());
         detect(r, index, cur, gray, true, nullptr, false);
         take_ahead(ahead, ahead_);
         remember(index, blank, std::move(cur), std::move(track), gray, thumb);
@@ -602,7 +605,7 @@ FrameAnalysis Analyzer::estimate(int64_t index, Features cur, TrackFrame track, 
                      thumb_correlation(before, thumb) < params_.cut_similarity;
     // The motion the next frame's tracking starts from: this one's, if it
     // becomes the last good motion below.
-    const Similarity next_motion = good && !bridged ? fit.model : have_last_motion_ ? last_motion_ : Similarity{};
+    const Similarity next_motion = good && !bridged ? fit.model : prediction();
     auto ahead = track_ahead(index, blank, cur, track, next_motion);
     detect(r, index, cur, gray, bridged, &fit, good);
     take_ahead(ahead, ahead_);

@@ -229,6 +229,11 @@ private:
     // blank frames, the last with texture); fills cur's points.
     Correspondences track_into(int64_t index, const TrackFrame& track, const cv::Mat& gray, bool bridged,
                                Features& cur);
+    // Where tracking into the next frame starts: the last good motion, or none.
+    Similarity prediction() const { return have_last_motion_ ? last_motion_ : Similarity{}; }
+    // Tracks the frame before's points into `track`, starting from `start`.
+    Correspondences track_from(const TrackFrame& track, const Similarity& start,
+                               std::vector<cv::KeyPoint>& tracked) const;
     // After a frame's estimate: it becomes the previous frame (and, with
     // texture, the reference for frames after blank ones).
     void remember(int64_t index, bool blank, Features cur, TrackFrame track, const cv::Mat& gray, const cv::Mat& thumb);
