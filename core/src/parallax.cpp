@@ -71,12 +71,30 @@ EpipoleFit fit_epipole(const std::vector<cv::Point2d>& warped, const std::vector
     fit.tried = true;
 
     std::vector<cv::Vec3d> lines(sig.size());
-    for (size_t j = 0; j < sig.size(); ++j) lines[j] = residual_line(warped[sig[j]], cur[sig[j]]);
+    std::vector<cv::Point2d> w(sig.size()), r(sig.size());
+    for (size_t j = 0; j < sig.size(); ++j) {
+        lines[j] = residual_line(warped[sig[j]], cur[sig[j]]);
+        w[j] = warped[sig[j]];
+        r[j] = cur[sig[j]] - warped[sig[j]];
+    }
+    // The test of split_residual (across < tolerance + angle_tolerance x
+    // |along|) multiplied through by |d|, the distance term squared only where
+    // both sides are positive: no square root per point. This loop runs
+    // 150 x (windows) x (points) times a frame: it was 12% of pass 1 on a
+    // depth clip.
+    const double t2 = p.tolerance * p.tolerance;
     auto support_of = [&](const cv::Vec3d& e, std::vector<uint8_t>* in) {
         int n = 0;
         for (size_t j = 0; j < sig.size(); ++j) {
-            const ParallaxSplit sp = split_residual(e, warped[sig[j]], cur[sig[j]]);
-            const bool ok = sp.across < p.tolerance + p.angle_tolerance * std::fabs(sp.along);
+            const double dx = e[0] - e[2] * w[j].x, dy = e[1] - e[2] * w[j].y;
+            const double d2 = dx * dx + dy * dy;
+            bool ok;
+            if (!(d2 > 1e-24)) {  // at the epipole: all of the residual is across
+                ok = r[j].x * r[j].x + r[j].y * r[j].y < t2;
+            } else {
+                const double lhs = std::fabs(r[j].x * dy - r[j].y * dx) - p.angle_tolerance * std::fabs(r[j].x * dx + r[j].y * dy);
+                ok = lhs < 0 || lhs * lhs < t2 * d2;
+            }
             n += ok;
             if (in) (*in)[j] = ok;
         }
