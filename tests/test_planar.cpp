@@ -9,7 +9,6 @@
 #include <opencv2/imgproc.hpp>
 
 #include "aerostab/compensator.hpp"
-#include "aerostab/frame_preparation.hpp"
 #include "aerostab/planar.hpp"
 
 using namespace aerostab;
@@ -255,37 +254,4 @@ TEST(Planar, LumaAsGrey) {
     EXPECT_EQ(f10.at<uint8_t>(3), 255);
     EXPECT_EQ(f10.at<uint8_t>(0), 16);  // 64 * 255 / 1023 = 15.95
     EXPECT_THROW(luma_to_grey(y10, false, 8), std::invalid_argument);
-}
-
-// The analysis grey of a luma plane is downscaled before its levels are
-// stretched (frame_preparation.hpp): within a grey level of stretching the
-// full plane first, for 8 and 10 bits; at the analysis size it is the plain
-// stretch.
-TEST(Planar, LumaDownscaledThenStretchedIsTheStretchDownscaled) {
-    cv::Mat y8(270, 480, CV_8U), y10;
-    cv::randu(y8, 16, 236);
-    cv::GaussianBlur(y8, y8, cv::Size(0, 0), 1.5);  // a picture, not noise
-    cv::Mat big8;
-    cv::resize(y8, big8, cv::Size(1920, 1080), 0, 0, cv::INTER_CUBIC);
-    big8.convertTo(y10, CV_16U, 4.0);
-    for (const bool ten : {false, true}) {
-        const cv::Mat& y = ten ? y10 : big8;
-        const int bits = ten ? 10 : 8;
-        cv::Mat want;
-        cv::resize(luma_to_grey(y, false, bits), want, cv::Size(480, 270), 0, 0, cv::INTER_AREA);
-        const cv::Mat got = analysis_gray_of_luma(y, false, bits, cv::Size(480, 270));
-        ASSERT_EQ(got.type(), CV_8U);
-        ASSERT_EQ(got.size(), cv::Size(480, 270));
-        cv::Mat d;
-        cv::absdiff(got, want, d);
-        double worst = 0;
-        cv::minMaxLoc(d, nullptr, &worst);
-        EXPECT_LE(worst, 1.0) << bits << " bits";
-        EXPECT_LT(cv::mean(d)[0], 0.5) << bits << " bits";
-    }
-    const cv::Mat same = analysis_gray_of_luma(y8, false, 8, y8.size());
-    cv::Mat d;
-    cv::absdiff(same, luma_to_grey(y8, false, 8), d);
-    EXPECT_EQ(cv::countNonZero(d), 0);
-    EXPECT_THROW(analysis_gray_of_luma(cv::Mat(8, 8, CV_8UC3), false, 8, cv::Size(4, 4)), std::invalid_argument);
 }

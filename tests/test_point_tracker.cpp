@@ -1,7 +1,5 @@
 #include <gtest/gtest.h>
 
-#include <cstdio>
-
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
@@ -75,45 +73,6 @@ TEST(PointTracker, ForwardBackwardCheckDropsPointsOnAnotherPicture) {
     std::vector<cv::KeyPoint> pts1;
     const Correspondences corr = track_points(f0, pts0, f1, p, [](const cv::Point2f& q) { return q; }, pts1);
     EXPECT_LT(corr.prev.size(), pts0.size() / 10);
-}
-
-// The way back of the forward-backward check runs on one coarse level
-// (back_levels, for speed): it keeps the tracks the full pyramid keeps, on a
-// motion LK needs its pyramid for going forward (12 px). Where the picture
-// changed (the flipped frame above) it lets a few more through, since it
-// starts at the answer and has less room to leave it: 45 of 1500 against 6
-// with the full pyramid (24 with two back levels, 112 with none) when this
-// was written; under 5% is the bound.
-TEST(PointTracker, ShortWayBackKeepsTheTracksTheFullPyramidKeeps) {
-    const cv::Mat world = small_world();
-    ASSERT_FALSE(world.empty());
-    PointTrackerParams shortp, fullp;
-    fullp.back_levels = fullp.levels;
-    ASSERT_LT(shortp.back_levels, shortp.levels);
-    const Similarity m = Similarity::from_params(0.995, -0.02, 12.0, 5.5);
-    const TrackFrame f0 = prepare_track_frame(grey_view(world, Similarity::identity()), shortp);
-    const TrackFrame f1 = prepare_track_frame(grey_view(world, m), shortp);
-    const std::vector<cv::KeyPoint> pts0 = seed_points(f0, shortp);
-    std::vector<cv::KeyPoint> a, b;
-    const auto none = [](const cv::Point2f& q) { return q; };
-    const Correspondences cs = track_points(f0, pts0, f1, shortp, none, a);
-    const Correspondences cf = track_points(f0, pts0, f1, fullp, none, b);
-    ASSERT_GT(cf.prev.size(), pts0.size() * 8 / 10);
-    std::vector<uint8_t> kept(pts0.size(), 0);
-    for (int i : cf.prev_index) kept[static_cast<size_t>(i)] = 1;
-    size_t common = 0;
-    for (int i : cs.prev_index) common += kept[static_cast<size_t>(i)];
-    EXPECT_GE(common, cf.prev.size() * 99 / 100);
-    EXPECT_LE(cs.prev.size(), cf.prev.size() + cf.prev.size() / 100);
-    cv::Mat other;
-    cv::flip(grey_view(world, Similarity::identity()), other, -1);
-    const TrackFrame f2 = prepare_track_frame(other, shortp);
-    std::vector<cv::KeyPoint> c2, d2;
-    const size_t short_kept = track_points(f0, pts0, f2, shortp, none, c2).prev.size();
-    const size_t full_kept = track_points(f0, pts0, f2, fullp, none, d2).prev.size();
-    std::printf("[ figures  ] kept on another picture: %zu (one back level), %zu (full pyramid) of %zu\n", short_kept,
-                full_kept, pts0.size());
-    EXPECT_LT(short_kept, pts0.size() / 20);
 }
 
 // The analyser with tracking (the default) and with matching in every frame

@@ -116,8 +116,7 @@ void Analyzer::worker(FeatureDetector& detector) {
         std::exception_ptr err;
         double prepare_ms = 0.0;
         try {
-            // raw is the job's own copy: the grey may share its buffer.
-            gray = luma ? analysis_gray_of_luma(raw, full_range, bits, analysis_size_) : analysis_gray(raw, analysis_size_);
+            gray = analysis_gray(luma ? luma_to_grey(raw, full_range, bits) : raw, analysis_size_);
             cv::resize(gray, thumb, cv::Size(16, 12), 0, 0, cv::INTER_AREA);
             prepare_ms = ms_since(start);
             if (lk_) track = prepare_track_frame(gray, params_.tracker);

@@ -6,8 +6,6 @@
 
 #include <opencv2/imgproc.hpp>
 
-#include "aerostab/planar.hpp"
-
 namespace aerostab {
 
 cv::Size analysis_size_for(cv::Size frame_size, int analysis_width) {
@@ -27,14 +25,6 @@ cv::Mat analysis_gray(const cv::Mat& frame, cv::Size analysis_size) {
     if (analysis_size != frame.size()) cv::resize(gray, small, analysis_size, 0, 0, cv::INTER_AREA);
     else small = gray.clone();  // the caller's buffer is not ours to keep
     return small;
-}
-
-cv::Mat analysis_gray_of_luma(const cv::Mat& y, bool full_range, int bits, cv::Size analysis_size) {
-    if (y.channels() != 1) throw std::invalid_argument("luma plane must have one channel");
-    if (analysis_size == y.size()) return luma_to_grey(y, full_range, bits);
-    cv::Mat small;
-    cv::resize(y, small, analysis_size, 0, 0, cv::INTER_AREA);
-    return luma_to_grey(small, full_range, bits);
 }
 
 }  // namespace aerostab

@@ -125,8 +125,8 @@ Correspondences track_points(const TrackFrame& prev, const std::vector<cv::KeyPo
         // and Matas, "Forward-backward error", 2010). Such a track would
         // otherwise look like a moving object.
         back = from;
-        cv::calcOpticalFlowPyrLK(cur.pyramid, prev.pyramid, to, back, st_back, err_back, win,
-                                 std::min(p.back_levels, p.levels), term, cv::OPTFLOW_USE_INITIAL_FLOW);
+        cv::calcOpticalFlowPyrLK(cur.pyramid, prev.pyramid, to, back, st_back, err_back, win, p.levels, term,
+                                 cv::OPTFLOW_USE_INITIAL_FLOW);
         const double fb2 = p.max_fb_error * p.max_fb_error;
         for (size_t i = 0; i < n; ++i) {
             if (!st[i] || !st_back[i]) continue;

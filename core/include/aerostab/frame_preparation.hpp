@@ -15,11 +15,4 @@ cv::Size analysis_size_for(cv::Size frame_size, int analysis_width);
 // std::invalid_argument on another channel count.
 cv::Mat analysis_gray(const cv::Mat& frame, cv::Size analysis_size);
 
-// A luma plane (planar.hpp's luma_to_grey: CV_8U, or CV_16U of `bits` bits)
-// as that grey: downscaled first, its levels stretched after. The stretch is
-// affine, so it commutes with the area average up to rounding, and runs on
-// 1/16 of the pixels at 1080p (1.1 ms a frame less there). The result may
-// share y's buffer (full-range 8-bit at the analysis size).
-cv::Mat analysis_gray_of_luma(const cv::Mat& y, bool full_range, int bits, cv::Size analysis_size);
-
 }  // namespace aerostab

@@ -26,13 +26,6 @@ struct PointTrackerParams {
     int grid_cols = 8;          // cells across for the spread (rows follow the aspect ratio)
     int window = 11;            // LK window side, analysis px
     int levels = 3;             // pyramid levels above the base (handles ~60 px per frame with the prediction)
-    // The way back of the forward-backward check starts where the point
-    // began, i.e. at the answer when the track is good: one coarse level is
-    // enough to settle it, and saves about a tenth of pass 1 at 1080p
-    // (docs/benchmarks.md). It is a little more lenient with a bad track (it
-    // has less room to leave its start): onto a wholly different picture 3%
-    // of the tracks pass, against 0.4% with the full pyramid (test_point_tracker.cpp).
-    int back_levels = 1;
     double max_fb_error = 0.7;  // forward-backward disagreement (px) above which a track is dropped
     double min_distance = 3.0;  // a new corner this close to a tracked point adds nothing
     // Weakest corner kept (the structure tensor's smaller eigenvalue as
