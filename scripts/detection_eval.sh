@@ -11,6 +11,9 @@
 #   scripts/detection_eval.sh [BUILD_DIR] [CLIP_CACHE_DIR] [-p key=value ...]
 # Clips are made once into CLIP_CACHE_DIR (default: a temporary directory);
 # the -p options go to aerohost (compare a parameter against the defaults).
+# SCENES="forward orbit low-hover" runs those scenes only (a quicker check;
+# the depth scenes' figures move by +-0.05 a clip with any small change, so
+# decide on the means over all of them).
 set -euo pipefail
 BUILD=${1:-build}
 CACHE=${2:-}
@@ -28,7 +31,7 @@ done
 [ -r samples/aero1.jpg ] || { echo "detection_eval: samples/aero1.jpg is missing" >&2; exit 1; }
 
 clips=()
-for scene in handheld hover hoverL pan static-movers forward orbit low-hover; do
+for scene in ${SCENES:-handheld hover hoverL pan static-movers forward orbit low-hover}; do
   for seed in 1 2 3; do clips+=("${scene}_s$seed"); done
 done
 
