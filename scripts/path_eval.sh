@@ -53,8 +53,9 @@ cp samples/aero_shaky_path.csv "$OUT/sample/aero_shaky.path.csv"
 variants='vz=-p zoom={vidstab_zoom};nolock=-p lock=off;gauss=-p smoother=gaussian'
 variants+=';gauss_vz=-p smoother=gaussian -p zoom={vidstab_zoom}'
 [ -z "$EXTRA" ] || variants+=";$EXTRA"
-clips="$OUT/clips"
-[ "$SCENES" = "" ] && clips=
+# The scenes asked for, one file each (OUTDIR/clips may hold others from an earlier run).
+clips=
+for s in "${scenes[@]}"; do clips+="${clips:+,}$OUT/clips/$s.mp4"; done
 "$EVAL" compare --out "$OUT/compare" --clips "${clips:+$clips,}$OUT/sample/aero_shaky.mp4" \
   --systems original,aerostab,vidstab --variants "$variants" --measures shake --threads "$THREADS" \
   --aerohost "$BUILD/host/aerohost" --plugin "$BUILD/aerostab.so" --quiet
