@@ -30,10 +30,13 @@ for f in "$EVAL" "$BUILD/host/aerohost" "$BUILD/aerostab.so"; do
 done
 [ -r samples/aero1.jpg ] || { echo "detection_eval: samples/aero1.jpg is missing" >&2; exit 1; }
 
+all_scenes="handheld hover hoverL pan static-movers forward orbit low-hover"
 clips=()
-for scene in ${SCENES:-handheld hover hoverL pan static-movers forward orbit low-hover}; do
+for scene in ${SCENES:-$all_scenes}; do
+  case " $all_scenes " in *" $scene "*) ;; *) echo "detection_eval: unknown scene '$scene' in SCENES (one of: $all_scenes)" >&2; exit 2 ;; esac
   for seed in 1 2 3; do clips+=("${scene}_s$seed"); done
 done
+[ ${#clips[@]} -gt 0 ] || { echo "detection_eval: SCENES names no scene (one of: $all_scenes)" >&2; exit 2; }
 
 make_clip() {  # name
   local name=$1 scene=${1%_s*} seed=${1##*_s} extra=()

@@ -92,7 +92,9 @@ EpipoleFit fit_epipole(const std::vector<cv::Point2d>& warped, const std::vector
             if (!(d2 > 1e-24)) {  // at the epipole: all of the residual is across
                 ok = r[j].x * r[j].x + r[j].y * r[j].y < t2;
             } else {
-                const double lhs = std::fabs(r[j].x * dy - r[j].y * dx) - p.angle_tolerance * std::fabs(r[j].x * dx + r[j].y * dy);
+                const double across = std::fabs(r[j].x * dy - r[j].y * dx);  // x |d|
+                const double along = std::fabs(r[j].x * dx + r[j].y * dy);   // x |d|
+                const double lhs = across - p.angle_tolerance * along;
                 ok = lhs < 0 || lhs * lhs < t2 * d2;
             }
             n += ok;
