@@ -157,3 +157,80 @@ TEST(AnalysisLog, DamagedStaleCheckFieldsAreReportedWithTheirLine) {
     EXPECT_EQ(error_line(replaced("fingerprints 4x2 rgb\n", "")), grid_line + 1) << "fingerprint before the grid";
     EXPECT_EQ(error_line(good + "times host\n"), line_of("fingerprint 4 ") + 1) << "a second times line";
 }
+
+// A long log (20 MB for 10 minutes of 1080p) is handed on in pieces of about
+// 64 KB, never as one text, and the pieces are the log.
+TEST(AnalysisLog, LongLogIsWrittenInPiecesThatReadBack) {
+    AnalysisLog a = sample_log();
+    a.fingerprints = FingerprintGrid{8, 6, "y"};
+    for (auto& f : a.frames) f.fingerprint.assign(48, 7);
+    while (a.frames.size() < 3000) {
+        FrameRecord f = a.frames[a.frames.size() % 4 + 1];
+        f.index = static_cast<int64_t>(a.frames.size());
+        f.flags = kFlagNone;
+        for (int k = 0; k < 3; ++k) f.objects.push_back({k + 1, 10.5 + k, 20.25, 16, 9, 0.9, ObjectState::Measured});
+        a.frames.push_back(f);
+    }
+    std::vector<std::string> pieces;
+    ASSERT_TRUE(write_log(a, [&](std::string_view p) {
+        pieces.emplace_back(p);
+        return true;
+    }));
+    std::string whole;
+    size_t largest = 0;
+    for (const auto& p : pieces) {
+        whole += p;
+        largest = std::max(largest, p.size());
+    }
+    EXPECT_GT(whole.size(), size_t(1) << 20);
+    EXPECT_GT(pieces.size(), whole.size() / 70000);
+    EXPECT_LT(largest, size_t(70000));  // 64 KB and one frame's lines
+    EXPECT_EQ(whole, format_log(a));
+    const AnalysisLog b = parse_log(whole);
+    ASSERT_EQ(b.frames.size(), a.frames.size());
+    for (size_t i = 0; i < a.frames.size(); ++i) ASSERT_TRUE(a.frames[i] == b.frames[i]) << i;
+}
+
+// A sink that fails (a full disk) stops the writing at once.
+TEST(AnalysisLog, FailingSinkStopsTheWriting) {
+    AnalysisLog a = sample_log();
+    while (a.frames.size() < 5000) {
+        FrameRecord f = a.frames[1];
+        f.index = static_cast<int64_t>(a.frames.size());
+        a.frames.push_back(f);
+    }
+    int calls = 0;
+    EXPECT_FALSE(write_log(a, [&](std::string_view) { return ++calls < 2; }));
+    EXPECT_EQ(calls, 2);
+}
+
+// Line by line (pass 2 reading a file) gives what the whole text gives, errors included.
+TEST(AnalysisLog, LineByLineParsesAsTheWholeText) {
+    AnalysisLog a = sample_log();
+    a.frames[2].objects.push_back({4, 1.5, 2.5, 10, 12, 0.5, ObjectState::Predicted});
+    const std::string text = format_log(a);
+    LogParser p;
+    size_t pos = 0;
+    while (pos < text.size()) {
+        const size_t end = text.find('\n', pos);
+        p.line(std::string_view(text).substr(pos, end - pos));
+        pos = end + 1;
+    }
+    const AnalysisLog b = p.finish();
+    EXPECT_EQ(format_log(b), text);
+
+    LogParser truncated;
+    const std::string head = text.substr(0, text.find("frame 3 "));
+    pos = 0;
+    while (pos < head.size()) {
+        const size_t end = head.find('\n', pos);
+        truncated.line(std::string_view(head).substr(pos, end - pos));
+        pos = end + 1;
+    }
+    try {
+        truncated.finish();
+        ADD_FAILURE() << "a truncated log was accepted";
+    } catch (const LogError& e) {
+        EXPECT_NE(std::string(e.what()).find("truncated"), std::string::npos) << e.what();
+    }
+}

@@ -98,16 +98,6 @@ std::string hex_text(const std::vector<uint8_t>& v) {
     return s;
 }
 
-// The fingerprint block at the end of the log: the host's comments, the grid, one line per frame.
-void format_tail(std::ostringstream& o, const AnalysisLog& log) {
-    for (const auto& c : log.comments) o << "# " << c << "\n";
-    const FingerprintGrid& g = log.fingerprints;
-    if (g.cols <= 0) return;
-    o << "fingerprints " << g.cols << "x" << g.rows << " " << g.source << "\n"
-      << "# fingerprint frame mean_luma_per_block (2 hex digits a block, " << g.cols << " a row, rows top to bottom)\n";
-    for (const auto& f : log.frames) o << "fingerprint " << f.index << " " << hex_text(f.fingerprint) << "\n";
-}
-
 std::pair<int, int> parse_size(std::string_view s, int line, const char* what) {
     const auto x = s.find('x');
     if (x == std::string_view::npos) throw LogError(line, std::string(what) + " must be WxH");
@@ -171,8 +161,37 @@ bool parse_stale_check_record(const std::vector<std::string_view>& t, int line, 
 
 }  // namespace
 
-std::string format_log(const AnalysisLog& log) {
-    std::ostringstream o;
+namespace {
+
+// Text is handed to the sink in pieces of about this size, so a long clip's
+// log never exists whole in memory (20 MB for 10 minutes of 1080p).
+constexpr size_t kChunk = 1 << 16;
+
+class ChunkWriter {
+public:
+    explicit ChunkWriter(const LogSink& sink) : sink_(sink) {}
+    std::ostringstream& out() { return o_; }
+    // Hands the buffered text on when it is large enough (or `force`).
+    bool flush(bool force = false) {
+        if (!ok_) return false;
+        if (!force && static_cast<size_t>(o_.tellp()) < kChunk) return true;
+        const std::string text = o_.str();
+        ok_ = text.empty() || sink_(text);
+        o_.str(std::string());
+        return ok_;
+    }
+
+private:
+    const LogSink& sink_;
+    std::ostringstream o_;
+    bool ok_ = true;
+};
+
+}  // namespace
+
+bool write_log(const AnalysisLog& log, const LogSink& sink) {
+    ChunkWriter w(sink);
+    std::ostringstream& o = w.out();
     o << "aerostab-log " << kLogVersion << "\n"
       << "# written by aerostab pass 1; pass 2 replays it. Motion of frame k maps frame k-1 to frame k,\n"
       << "# in full-resolution pixels relative to the frame centre.\n"
@@ -181,8 +200,7 @@ std::string format_log(const AnalysisLog& log) {
       << "fps " << log.fps_num << "/" << log.fps_den << "\n"
       << "frames " << log.frames.size() << "\n";
     if (log.times != LogTimes::Unknown) o << "times " << times_text(log.times) << "\n";
-    o
-      << "analysis " << log.analysis_width << "x" << log.analysis_height << "\n";
+    o << "analysis " << log.analysis_width << "x" << log.analysis_height << "\n";
     for (const auto& [k, v] : log.params) o << "param " << k << " " << (v.empty() ? "-" : v) << "\n";
     o << "# index time scale angle_rad tx ty matches inliers confidence flags\n";
     bool any_objects = false;
@@ -196,9 +214,29 @@ std::string format_log(const AnalysisLog& log) {
             o << "object " << f.index << " " << b.track_id << " " << num(b.x) << " " << num(b.y) << " " << num(b.w) << " "
               << num(b.h) << " " << num(b.confidence) << " "
               << (b.state == ObjectState::Measured ? "measured" : "predicted") << "\n";
+        if (!w.flush()) return false;
     }
-    format_tail(o, log);
-    return o.str();
+    // The fingerprint block at the end: the host's comments, the grid, one line per frame.
+    for (const auto& c : log.comments) o << "# " << c << "\n";
+    const FingerprintGrid& g = log.fingerprints;
+    if (g.cols > 0) {
+        o << "fingerprints " << g.cols << "x" << g.rows << " " << g.source << "\n"
+          << "# fingerprint frame mean_luma_per_block (2 hex digits a block, " << g.cols << " a row, rows top to bottom)\n";
+        for (const auto& f : log.frames) {
+            o << "fingerprint " << f.index << " " << hex_text(f.fingerprint) << "\n";
+            if (!w.flush()) return false;
+        }
+    }
+    return w.flush(true);
+}
+
+std::string format_log(const AnalysisLog& log) {
+    std::string text;
+    write_log(log, [&](std::string_view piece) {
+        text.append(piece);
+        return true;
+    });
+    return text;
 }
 
 namespace {
@@ -262,10 +300,7 @@ void parse_object_record(const Tokens& t, int line_no, AnalysisLog& log) {
 }
 
 // What the header lines must have said by the end.
-struct HeaderSeen {
-    bool magic = false, width = false, height = false, fps = false;
-    int64_t declared_frames = -1;
-};
+using HeaderSeen = LogParser::Seen;
 
 // "A<sep>B" as its two parts; LogError(why) without the separator.
 std::pair<std::string_view, std::string_view> split_pair(std::string_view v, char sep, int line_no, const char* why) {
@@ -330,39 +365,44 @@ void check_complete(const AnalysisLog& log, const HeaderSeen& seen, int line_no)
 
 }  // namespace
 
+void LogParser::line(std::string_view line) {
+    ++line_no_;
+    if (!line.empty() && line.back() == '\r') line.remove_suffix(1);
+    if (line.find('\0') != std::string_view::npos) throw LogError(line_no_, "binary data");
+    const auto t = split_ws(line);
+    if (t.empty() || t[0][0] == '#') return;
+    if (!seen_.magic) {
+        parse_magic(t, line_no_);
+        seen_.magic = true;
+    } else if (t[0] == "frame") {
+        parse_frame_record(t, line_no_, log_);
+    } else if (t[0] == "object") {
+        parse_object_record(t, line_no_, log_);
+    } else if (parse_header_record(t, line_no_, log_, seen_) || parse_stale_check_record(t, line_no_, log_)) {
+        // header lines; times, fingerprints, fingerprint
+    } else if (t[0] == "param") {
+        want_fields(t, 3, line_no_);
+        log_.params.emplace_back(std::string(t[1]), t[2] == "-" ? std::string() : std::string(t[2]));
+    } else {
+        throw LogError(line_no_, "unknown record '" + std::string(t[0]) + "'");
+    }
+}
+
+AnalysisLog LogParser::finish() {
+    check_complete(log_, seen_, line_no_);
+    return std::move(log_);
+}
+
 AnalysisLog parse_log(std::string_view text) {
-    AnalysisLog log;
-    HeaderSeen seen;
-    int line_no = 0;
+    LogParser parser;
     size_t pos = 0;
     while (pos < text.size()) {
         size_t end = text.find('\n', pos);
         if (end == std::string_view::npos) end = text.size();
-        std::string_view line = text.substr(pos, end - pos);
+        parser.line(text.substr(pos, end - pos));
         pos = end + 1;
-        ++line_no;
-        if (!line.empty() && line.back() == '\r') line.remove_suffix(1);
-        if (line.find('\0') != std::string_view::npos) throw LogError(line_no, "binary data");
-        const auto t = split_ws(line);
-        if (t.empty() || t[0][0] == '#') continue;
-        if (!seen.magic) {
-            parse_magic(t, line_no);
-            seen.magic = true;
-        } else if (t[0] == "frame") {
-            parse_frame_record(t, line_no, log);
-        } else if (t[0] == "object") {
-            parse_object_record(t, line_no, log);
-        } else if (parse_header_record(t, line_no, log, seen) || parse_stale_check_record(t, line_no, log)) {
-            // header lines; times, fingerprints, fingerprint
-        } else if (t[0] == "param") {
-            want_fields(t, 3, line_no);
-            log.params.emplace_back(std::string(t[1]), t[2] == "-" ? std::string() : std::string(t[2]));
-        } else {
-            throw LogError(line_no, "unknown record '" + std::string(t[0]) + "'");
-        }
     }
-    check_complete(log, seen, line_no);
-    return log;
+    return parser.finish();
 }
 
 }  // namespace aerostab

@@ -664,7 +664,8 @@ std::vector<std::vector<ObjectRecord>> Analyzer::finish_objects(int64_t frame_co
     }
     const double fx = double(frame_size_.width) / analysis_size_.width;
     const double fy = double(frame_size_.height) / analysis_size_.height;
-    for (const FinishedTrack& t : objects_->finish())
+    std::vector<FinishedTrack> tracks = objects_->finish();
+    for (FinishedTrack& t : tracks) {
         for (const TrackPoint& p : t.points) {
             if (p.frame < 0 || p.frame >= frame_count) continue;
             const cv::Rect2d b = scale_box(p.box, fx, fy);
@@ -678,6 +679,8 @@ std::vector<std::vector<ObjectRecord>> Analyzer::finish_objects(int64_t frame_co
             o.state = p.measured ? ObjectState::Measured : ObjectState::Predicted;
             out[static_cast<size_t>(p.frame)].push_back(o);
         }
+        std::vector<TrackPoint>().swap(t.points);  // each track's points become records: hold one copy only
+    }
     for (auto& f : out)
         std::sort(f.begin(), f.end(), [](const ObjectRecord& a, const ObjectRecord& b) { return a.track_id < b.track_id; });
     return out;

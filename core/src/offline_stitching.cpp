@@ -8,26 +8,29 @@ namespace aerostab {
 
 namespace {
 
-// Without the absorbed tracks that lived mostly inside their absorber.
-std::vector<EndedTrack> drop_inner_fragments(const std::vector<EndedTrack>& done) {
-    std::vector<EndedTrack> kept;
-    for (const EndedTrack& d : done) {
+// Without the absorbed tracks that lived mostly inside their absorber. The
+// kept ones are moved, not copied: at the end of a long clip the tracks'
+// points are most of pass 1's memory.
+std::vector<EndedTrack> drop_inner_fragments(std::vector<EndedTrack> done) {
+    std::vector<char> inside(done.size(), 0);
+    for (size_t k = 0; k < done.size(); ++k) {
+        const EndedTrack& d = done[k];
         const EndedTrack* host = nullptr;
         for (const EndedTrack& h : done)
             if (d.absorbed_by && h.key == *d.absorbed_by) host = &h;
-        bool inside = false;
-        if (host) {
-            int in = 0;
-            for (const TrackPoint& p : d.points)
-                for (const TrackPoint& q : host->points)
-                    if (q.frame == p.frame) {
-                        const double g = 0.25 * std::max(q.box.width, q.box.height);
-                        in += overlap_of_smaller(p.box, grow(q.box, g)) > 0.5;
-                    }
-            inside = in >= 0.7 * static_cast<double>(d.points.size());
-        }
-        if (!inside) kept.push_back(d);
+        if (!host) continue;
+        int in = 0;
+        for (const TrackPoint& p : d.points)
+            for (const TrackPoint& q : host->points)
+                if (q.frame == p.frame) {
+                    const double g = 0.25 * std::max(q.box.width, q.box.height);
+                    in += overlap_of_smaller(p.box, grow(q.box, g)) > 0.5;
+                }
+        inside[k] = in >= 0.7 * static_cast<double>(d.points.size());
     }
+    std::vector<EndedTrack> kept;
+    for (size_t k = 0; k < done.size(); ++k)
+        if (!inside[k]) kept.push_back(std::move(done[k]));
     return kept;
 }
 
@@ -110,7 +113,7 @@ void fill_gap(FinishedTrack& f, const EndedTrack& D, const GroundMap& ground) {
 
 std::vector<FinishedTrack> stitch_tracks(std::vector<EndedTrack> ended, const GroundMap& ground,
                                          const TrackerParams& p, std::vector<MeasuredPath>& measured_of) {
-    std::vector<EndedTrack> done = drop_inner_fragments(ended);
+    std::vector<EndedTrack> done = drop_inner_fragments(std::move(ended));
     std::sort(done.begin(), done.end(),
               [](const EndedTrack& a, const EndedTrack& b) { return a.points.front().frame < b.points.front().frame; });
     std::vector<long> next(done.size(), -1), prev(done.size(), -1);
@@ -125,7 +128,7 @@ std::vector<FinishedTrack> stitch_tracks(std::vector<EndedTrack> ended, const Gr
         std::vector<cv::Point2d> measured;
         MeasuredPath mf;
         for (long c = static_cast<long>(h); c >= 0; c = next[static_cast<size_t>(c)]) {
-            const EndedTrack& D = done[static_cast<size_t>(c)];
+            EndedTrack& D = done[static_cast<size_t>(c)];
             if (!f.points.empty()) fill_gap(f, D, ground);
             for (size_t i = 0; i < D.points.size(); ++i) {
                 f.points.push_back(D.points[i]);
@@ -134,6 +137,9 @@ std::vector<FinishedTrack> stitch_tracks(std::vector<EndedTrack> ended, const Gr
                     mf.emplace_back(D.points[i].frame, D.ground[i]);
                 }
             }
+            // Each track is in one chain only: its copy is not needed again.
+            std::vector<TrackPoint>().swap(D.points);
+            std::vector<cv::Point2d>().swap(D.ground);
         }
         if (ground_travel(measured) < p.min_travel) continue;
         if (static_cast<int>(measured.size()) < p.min_report_frames) continue;

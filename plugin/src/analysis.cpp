@@ -44,6 +44,29 @@ void record_stale_check_fields(AnalysisLog& log, const aerostab_stream_info& si)
     log.fingerprints = FingerprintGrid{plugin::kFingerprintCols, plugin::kFingerprintRows, plugin::fingerprint_source(p.planar)};
 }
 
+// Written beside the target and renamed, so a failed write never leaves a log
+// that looks complete; streamed in pieces, so the text never exists whole.
+bool write_log_file(const std::string& path, const AnalysisLog& log, std::string& why) {
+    aerostab_common::PendingFile file(path);
+    std::FILE* out = std::fopen(file.temp().c_str(), "wb");
+    if (!out) {
+        why = std::strerror(errno);
+        return false;
+    }
+    int err = 0;
+    const bool written = write_log(log, [&](std::string_view piece) {
+        if (std::fwrite(piece.data(), 1, piece.size(), out) == piece.size()) return true;
+        err = errno;
+        return false;
+    });
+    if (std::fclose(out) != 0 && written) err = errno;
+    if (!written || err != 0) {
+        why = std::strerror(err != 0 ? err : EIO);
+        return false;
+    }
+    return file.commit(why);
+}
+
 }  // namespace
 
 // One line on what pass 1 found: how many frames could not be measured and
@@ -149,11 +172,9 @@ aerostab_status api_end_analysis(aerostab_instance* inst) {
         inst->have_log = !inst->log.frames.empty();
         inst->query_plan.reset();
         if (inst->log.frames.empty()) return fail(inst, AEROSTAB_ERR_STATE, "no frame was analysed; no log written");
-        // Write beside the target and rename, so a failed write never leaves a log that looks complete.
         const std::string path = inst->settings.log;
         std::string why;
-        if (!aerostab_common::write_file_atomically(path, format_log(inst->log), why))
-            return fail(inst, AEROSTAB_ERR_IO, "cannot write log " + path + ": " + why);
+        if (!write_log_file(path, inst->log, why)) return fail(inst, AEROSTAB_ERR_IO, "cannot write log " + path + ": " + why);
         return AEROSTAB_OK;
     });
 }

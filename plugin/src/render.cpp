@@ -97,17 +97,23 @@ aerostab_status api_begin_render(aerostab_instance* inst, const aerostab_stream_
         if (path.empty()) return fail(inst, AEROSTAB_ERR_INVALID_ARGUMENT, "parameter 'log' (the log path) is not set");
         std::ifstream in(path, std::ios::binary);
         if (!in) return fail(inst, AEROSTAB_ERR_IO, "cannot read log " + path + ": " + std::strerror(errno));
-        std::ostringstream text;
-        text << in.rdbuf();
+        // A line at a time: a long clip's log text (20 MB for 10 minutes of 1080p) is never held whole.
         AnalysisLog log;
+        bool frei0r_counted = false;
         try {
-            log = parse_log(text.str());
+            LogParser parser;
+            std::string line;
+            while (std::getline(in, line)) {
+                // The frei0r filter wrote its counting in a comment before the log had `times`.
+                frei0r_counted = frei0r_counted || line == "# frei0r-timing counted";
+                parser.line(line);
+            }
+            if (in.bad()) return fail(inst, AEROSTAB_ERR_IO, "cannot read log " + path + ": " + std::strerror(errno));
+            log = parser.finish();
         } catch (const LogError& e) {
             return fail(inst, AEROSTAB_ERR_LOG, path + ": " + e.what());
         }
-        // The frei0r filter wrote its counting in a comment before the log had `times`.
-        if (log.times == LogTimes::Unknown && text.str().find("\n# frei0r-timing counted\n") != std::string::npos)
-            log.times = LogTimes::Counted;
+        if (log.times == LogTimes::Unknown && frei0r_counted) log.times = LogTimes::Counted;
         if (log.width != info->width || log.height != info->height)
             return fail(inst, AEROSTAB_ERR_LOG,
                         path + " was made for " + std::to_string(log.width) + "x" + std::to_string(log.height) +

@@ -42,6 +42,7 @@
 #pragma once
 
 #include <cstdint>
+#include <functional>
 #include <stdexcept>
 #include <string>
 #include <string_view>
@@ -123,8 +124,32 @@ struct LogError : std::runtime_error {
     LogError(int line_no, const std::string& what);
 };
 
+// The log's text, handed to `sink` in pieces of about 64 KB as it is made;
+// false as soon as the sink returns false (the rest is not formatted).
+using LogSink = std::function<bool(std::string_view)>;
+bool write_log(const AnalysisLog& log, const LogSink& sink);
+// The whole text at once (tests, small logs).
 std::string format_log(const AnalysisLog& log);
 // Throws LogError naming the line of the first problem.
 AnalysisLog parse_log(std::string_view text);
+
+// The same, a line at a time (pass 2 reads a long log from its file without
+// holding its text). line(): one line without its '\n'; finish(): after the
+// last, LogError when the log is incomplete. Both throw LogError.
+class LogParser {
+public:
+    void line(std::string_view line);
+    AnalysisLog finish();
+
+    struct Seen {
+        bool magic = false, width = false, height = false, fps = false;
+        int64_t declared_frames = -1;
+    };
+
+private:
+    AnalysisLog log_;
+    Seen seen_;
+    int line_no_ = 0;
+};
 
 }  // namespace aerostab
