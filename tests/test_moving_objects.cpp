@@ -653,6 +653,68 @@ TEST(CameraMotion, LargeTexturedMoverDoesNotMoveAFixedCamera) {
     EXPECT_GT(d0, 5.0) << "the clip should capture a plain estimate";
 }
 
+// What the next frame's fit leaves out: a measured track's box and its
+// detection; while the track only coasts, also where it was last measured,
+// carried by the camera (here a pan of 5 px); nothing of a track that ended.
+TEST(RememberedRegions, CoastingTrackKeepsWhereItWasLastMeasured) {
+    std::map<int, cv::Rect2d> last;
+    TrackView t;
+    t.key = 7;
+    t.id = 1;
+    t.confirmed = true;
+    t.hits = 20;
+    t.measured = true;
+    t.box = {100, 50, 60, 150};
+    t.measurement = {96, 48, 80, 156};  // the detection, ahead of the lagging filter
+    const cv::Matx33d still = cv::Matx33d::eye(), pan(1, 0, 5, 0, 1, 0, 0, 0, 1);
+    auto m = remembered_regions({t}, still, last, 1000);
+    ASSERT_EQ(m.size(), 2u);
+    EXPECT_EQ(m[0], t.box);
+    EXPECT_EQ(m[1], t.measurement);
+
+    // Missed: the filter predicts the box 30 px on, ahead of the object.
+    TrackView c = t;
+    c.measured = false;
+    c.measurement = {};
+    c.box = {130, 50, 60, 150};
+    m = remembered_regions({c}, pan, last, 1000);
+    ASSERT_EQ(m.size(), 2u);
+    EXPECT_EQ(m[0], c.box);
+    const cv::Rect2d was = unite(t.box, t.measurement);
+    EXPECT_NEAR(m[1].x, was.x + 5, 1e-9);
+    EXPECT_NEAR(m[1].y, was.y, 1e-9);
+    EXPECT_NEAR(m[1].width, was.width, 1e-9);
+    EXPECT_NEAR(m[1].height, was.height, 1e-9);
+
+    // A second coasting frame carries it on; a tentative one-hit track adds nothing.
+    TrackView young;
+    young.key = 9;
+    young.hits = 1;
+    young.measured = true;
+    young.box = young.measurement = {10, 10, 5, 5};
+    m = remembered_regions({c, young}, pan, last, 1000);
+    ASSERT_EQ(m.size(), 2u);
+    EXPECT_NEAR(m[1].x, was.x + 10, 1e-9);
+    EXPECT_EQ(last.count(9), 0u);
+
+    // A small mover's region is not remembered when it coasts.
+    TrackView car = t;
+    car.key = 11;
+    car.box = {300, 200, 16, 8};
+    car.measurement = {299, 200, 18, 8};
+    remembered_regions({car}, still, last, 1000);
+    car.measured = false;
+    car.measurement = {};
+    m = remembered_regions({car}, still, last, 1000);
+    ASSERT_EQ(m.size(), 1u);
+    EXPECT_EQ(m[0], car.box);
+
+    // The track has ended: nothing is remembered of it.
+    m = remembered_regions({}, still, last, 1000);
+    EXPECT_TRUE(m.empty());
+    EXPECT_TRUE(last.empty());
+}
+
 // No camera motion at all, movers everywhere (a large one too): the estimate
 // stays at identity, and threads do not change a thing.
 TEST(CameraMotion, StaticCameraStaysStill) {

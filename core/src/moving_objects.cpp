@@ -33,6 +33,39 @@ MovingObjectDetector::MovingObjectDetector(const MovingObjectParams& p, cv::Size
     tracker_.set_frame_size(analysis_size);
 }
 
+// A coasting track's last measured region is remembered when it covers at
+// least this share of the frame (a vehicle 90 px long at 640x480 covers about
+// 2%, a car 0.1%).
+constexpr double kCoastMemoryShare = 0.01;
+
+// The filtered box lags a large object entering the frame (it grows faster
+// than the size model follows), so the detection that measured it is kept
+// too; and a coasting track's predicted box can run ahead of a large object
+// whose detection was missed, so the region where it was last measured
+// stays too, carried by the camera. Neither part may rejoin the background.
+// Small movers hold too few of the matches to capture the fit: only a region
+// of at least min_area is remembered so.
+std::vector<cv::Rect2d> remembered_regions(const std::vector<TrackView>& tracks, const cv::Matx33d& A,
+                                           std::map<int, cv::Rect2d>& last_seen, double min_area) {
+    std::vector<cv::Rect2d> memory;
+    std::map<int, cv::Rect2d> seen;
+    for (const auto& t : tracks) {
+        if (!t.confirmed && t.hits < 2) continue;
+        memory.push_back(t.box);
+        if (t.measured) {
+            if (t.measurement.area() > 0) memory.push_back(t.measurement);
+            const cv::Rect2d r = t.measurement.area() > 0 ? unite(t.box, t.measurement) : t.box;
+            if (r.area() >= min_area) seen[t.key] = r;
+        } else if (const auto it = last_seen.find(t.key); it != last_seen.end()) {
+            const cv::Rect2d r = map_box(A, it->second);
+            memory.push_back(r);
+            seen[t.key] = r;
+        }
+    }
+    last_seen = std::move(seen);
+    return memory;
+}
+
 std::vector<uint8_t> MovingObjectDetector::exclusion(const Correspondences& m) const {
     std::vector<uint8_t> out(m.prev.size(), 0);
     for (size_t i = 0; i < m.prev.size(); ++i) {
@@ -167,6 +200,7 @@ FrameDetections MovingObjectDetector::process(int64_t index, const Correspondenc
         out.tracks = tracker_.tracks();
         chains_.assign(cur.keypoints.size(), KeypointChain{});
         memory_.clear();
+        last_seen_.clear();
         return out;
     }
     const cv::Matx33d& A = motion;
@@ -184,16 +218,7 @@ FrameDetections MovingObjectDetector::process(int64_t index, const Correspondenc
     out.detections = std::move(dets);
     out.tracks = tracker_.tracks();
 
-    // Remembered object regions for the next frame's camera estimate: the
-    // track's box and the detection that measured it. The filtered box lags a
-    // large object entering the frame (it grows faster than the size model
-    // follows), and the part it misses must not rejoin the background.
-    memory_.clear();
-    for (const auto& t : out.tracks)
-        if (t.confirmed || t.hits >= 2) {
-            memory_.push_back(t.box);
-            if (t.measured && t.measurement.area() > 0) memory_.push_back(t.measurement);
-        }
+    memory_ = remembered_regions(out.tracks, A, last_seen_, kCoastMemoryShare * size_.area());
     chains_ = next_chains(m, cur, A, sc.flag);
     return out;
 }

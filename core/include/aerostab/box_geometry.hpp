@@ -3,6 +3,8 @@
 // the tracker use them.
 #pragma once
 
+#include <algorithm>
+
 #include <opencv2/core.hpp>
 
 namespace aerostab {
@@ -40,6 +42,18 @@ inline cv::Rect2d scale_box(const cv::Rect2d& b, double fx, double fy) {
 inline cv::Point2d map_point(const cv::Matx33d& H, cv::Point2d p) {
     const double w = H(2, 0) * p.x + H(2, 1) * p.y + H(2, 2);
     return {(H(0, 0) * p.x + H(0, 1) * p.y + H(0, 2)) / w, (H(1, 0) * p.x + H(1, 1) * p.y + H(1, 2)) / w};
+}
+
+// The box around b's corners under H.
+inline cv::Rect2d map_box(const cv::Matx33d& H, const cv::Rect2d& b) {
+    const cv::Point2d c[4] = {map_point(H, b.tl()), map_point(H, {b.x + b.width, b.y}), map_point(H, b.br()),
+                              map_point(H, {b.x, b.y + b.height})};
+    double x0 = c[0].x, x1 = c[0].x, y0 = c[0].y, y1 = c[0].y;
+    for (const auto& q : c) {
+        x0 = std::min(x0, q.x), x1 = std::max(x1, q.x);
+        y0 = std::min(y0, q.y), y1 = std::max(y1, q.y);
+    }
+    return {x0, y0, x1 - x0, y1 - y0};
 }
 
 }  // namespace aerostab

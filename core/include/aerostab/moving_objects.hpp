@@ -66,6 +66,7 @@
 
 #include <cstdint>
 #include <deque>
+#include <map>
 #include <memory>
 #include <string>
 #include <utility>
@@ -207,8 +208,18 @@ private:
     std::vector<KeypointChain> chains_;    // per keypoint of the previous frame
     FrameHistory history_;                 // the frame difference's frames
     std::vector<cv::Rect2d> memory_;       // object regions of the previous frame
+    std::map<int, cv::Rect2d> last_seen_;  // remembered_regions()' per-track last measured region
     MultiTracker tracker_;
 };
+
+// The object regions the next frame's camera estimate leaves out: each
+// confirmed (or twice-hit) track's box and the detection that measured it,
+// and for a track that only coasts, the region where it was last measured if
+// that covered at least min_area (last_seen: per track key, carried by A, the
+// camera motion of this frame; updated in place, forgetting tracks that have
+// ended).
+std::vector<cv::Rect2d> remembered_regions(const std::vector<TrackView>& tracks, const cv::Matx33d& A,
+                                           std::map<int, cv::Rect2d>& last_seen, double min_area);
 
 // The "detection after stabilization" baseline (paper §5.3.1): the same
 // detector run on the stabilizer's output. Frames go in in order; stabilized
