@@ -17,17 +17,26 @@ std::string temp_path_for(const std::string& target) {
 }
 
 bool write_file_atomically(const std::string& target, const std::string& content, std::string& why) {
+    return write_file_atomically(target, [&](const PieceSink& sink) { return sink(content); }, why);
+}
+
+bool write_file_atomically(const std::string& target, const std::function<bool(const PieceSink&)>& produce,
+                           std::string& why) {
     PendingFile f(target);
     std::FILE* out = std::fopen(f.temp().c_str(), "wb");
     if (!out) {
         why = std::strerror(errno);
         return false;
     }
-    const bool written = std::fwrite(content.data(), 1, content.size(), out) == content.size();
-    const int werr = errno;
-    const bool closed = std::fclose(out) == 0;
-    if (!written || !closed) {
-        why = std::strerror(written ? errno : werr);
+    int err = 0;  // the first failed write's errno
+    const bool written = produce([&](std::string_view piece) {
+        if (std::fwrite(piece.data(), 1, piece.size(), out) == piece.size()) return true;
+        err = errno != 0 ? errno : EIO;
+        return false;
+    });
+    if (std::fclose(out) != 0 && err == 0) err = errno != 0 ? errno : EIO;
+    if (!written || err != 0) {
+        why = std::strerror(err != 0 ? err : EIO);
         return false;
     }
     return f.commit(why);

@@ -8,10 +8,8 @@
 #include <cstddef>
 #include <cstdint>
 #include <cstring>
-#include <fstream>
 #include <memory>
 #include <set>
-#include <sstream>
 #include <string>
 #include <opencv2/imgproc.hpp>
 #include "aerostab_common/atomic_file.hpp"
@@ -42,29 +40,6 @@ void record_stale_check_fields(AnalysisLog& log, const aerostab_stream_info& si)
     pixel_layout(si.pixfmt, p);
     log.times = si.times == AEROSTAB_TIMES_COUNTED ? LogTimes::Counted : LogTimes::Host;
     log.fingerprints = FingerprintGrid{plugin::kFingerprintCols, plugin::kFingerprintRows, plugin::fingerprint_source(p.planar)};
-}
-
-// Written beside the target and renamed, so a failed write never leaves a log
-// that looks complete; streamed in pieces, so the text never exists whole.
-bool write_log_file(const std::string& path, const AnalysisLog& log, std::string& why) {
-    aerostab_common::PendingFile file(path);
-    std::FILE* out = std::fopen(file.temp().c_str(), "wb");
-    if (!out) {
-        why = std::strerror(errno);
-        return false;
-    }
-    int err = 0;
-    const bool written = write_log(log, [&](std::string_view piece) {
-        if (std::fwrite(piece.data(), 1, piece.size(), out) == piece.size()) return true;
-        err = errno;
-        return false;
-    });
-    if (std::fclose(out) != 0 && written) err = errno;
-    if (!written || err != 0) {
-        why = std::strerror(err != 0 ? err : EIO);
-        return false;
-    }
-    return file.commit(why);
 }
 
 }  // namespace
@@ -174,7 +149,11 @@ aerostab_status api_end_analysis(aerostab_instance* inst) {
         if (inst->log.frames.empty()) return fail(inst, AEROSTAB_ERR_STATE, "no frame was analysed; no log written");
         const std::string path = inst->settings.log;
         std::string why;
-        if (!write_log_file(path, inst->log, why)) return fail(inst, AEROSTAB_ERR_IO, "cannot write log " + path + ": " + why);
+        // Beside the target and renamed, so a failed write never leaves a log that
+        // looks complete; in pieces, so a long clip's text never exists whole.
+        const auto produce = [&](const aerostab_common::PieceSink& sink) { return write_log(inst->log, sink); };
+        if (!aerostab_common::write_file_atomically(path, produce, why))
+            return fail(inst, AEROSTAB_ERR_IO, "cannot write log " + path + ": " + why);
         return AEROSTAB_OK;
     });
 }

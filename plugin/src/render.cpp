@@ -11,7 +11,6 @@
 #include <fstream>
 #include <memory>
 #include <set>
-#include <sstream>
 #include <string>
 #include <opencv2/imgproc.hpp>
 #include "aerostab/camera_path.hpp"

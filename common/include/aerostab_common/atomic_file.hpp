@@ -5,7 +5,9 @@
 // No exceptions: every call reports failure with false and a reason.
 #pragma once
 
+#include <functional>
 #include <string>
+#include <string_view>
 
 namespace aerostab_common {
 
@@ -15,6 +17,13 @@ std::string temp_path_for(const std::string& target);
 // Writes `content` to a temporary file and renames it over `target`. On
 // failure the temporary is removed, the target is untouched and `why` says what failed.
 bool write_file_atomically(const std::string& target, const std::string& content, std::string& why);
+
+// The same for content made in pieces: `produce` hands each piece to the
+// sink it is given (which returns false once a write has failed) and returns
+// false when it stopped early; the text never has to exist whole.
+using PieceSink = std::function<bool(std::string_view)>;
+bool write_file_atomically(const std::string& target, const std::function<bool(const PieceSink&)>& produce,
+                           std::string& why);
 
 // A temporary file that becomes `target` on commit() and is removed when it
 // goes out of scope uncommitted (errors, exceptions). The caller writes
