@@ -19,6 +19,7 @@ add_executable(core_tests
   test_analyzer.cpp
   test_robustness.cpp
   test_parallax.cpp
+  test_residual_scoring.cpp
   test_point_tracker.cpp
   test_planar.cpp
   test_neighbour_fill.cpp

@@ -3,6 +3,7 @@
 // pinhole camera, with points moving over the ground among them.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <random>
 
@@ -145,4 +146,35 @@ TEST(Parallax, OneLargeMoverIsNotParallax) {
     EXPECT_TRUE(fit.tried);
     EXPECT_TRUE(fit.coherent);
     EXPECT_FALSE(fit.ok);
+}
+
+TEST(Parallax, ARegistrationOffByPerspectiveIsExplainedByTheFundamentalMatrix) {
+    // The forward flight of the first test, but the ground registered with a
+    // little perspective left over (as a similarity leaves it when an
+    // orbiting camera turns): the static residuals no longer meet in one
+    // epipole. The two views' fundamental matrix does not depend on the
+    // registration, so it still explains them, and the movers stay across.
+    const View a{{0, 0, 300}, 0.785}, b{{0, 6, 300}, 0.785};
+    Scene s = make_scene(a, b, 80, 12, {4, 0, 0}, 0.05, 1);
+    // Turned by 0.8 degrees about the frame's centre, with a slight tilt: 2-4 px at the edges.
+    const double t = 0.8 * CV_PI / 180, ct = std::cos(t), st = std::sin(t);
+    const cv::Matx33d to(1, 0, 320, 0, 1, 240, 0, 0, 1), from(1, 0, -320, 0, 1, -240, 0, 0, 1);
+    const cv::Matx33d off = to * cv::Matx33d(ct, -st, 0, st, ct, 0, 1e-5, 1e-5, 1) * from;
+    for (cv::Point2d& w : s.warped) w = apply(off, w);
+    const EpipoleFit epipole = fit_epipole(s.warped, s.cur, {}, {640, 480}, EpipoleParams{});
+    EXPECT_TRUE(epipole.tried);
+    EXPECT_FALSE(epipole.ok) << "significant " << epipole.significant << " support " << epipole.support << " cells " << epipole.cells << " e " << epipole.e;
+    const EpipoleFit fit = fit_fundamental(s.warped, s.cur, {640, 480}, EpipoleParams{});
+    ASSERT_TRUE(fit.ok) << "significant " << fit.significant << " support " << fit.support << " cells " << fit.cells;
+    EXPECT_TRUE(fit.general);
+    std::vector<double> statics;
+    double least_mover = 1e9;
+    for (size_t i = 0; i < s.cur.size(); ++i) {
+        const ParallaxSplit sp = split_residual(fit, s.warped[i], s.cur[i]);
+        if (s.kind[i] == 2) least_mover = std::min(least_mover, sp.across);
+        else statics.push_back(sp.across);
+    }
+    std::sort(statics.begin(), statics.end());
+    EXPECT_LT(statics[statics.size() * 99 / 100], 0.5);
+    EXPECT_GT(least_mover, 1.5);
 }

@@ -5,6 +5,7 @@
 #include <random>
 
 #include <Eigen/Dense>
+#include <opencv2/calib3d.hpp>
 
 namespace aerostab {
 
@@ -50,6 +51,87 @@ ParallaxSplit split_residual(const cv::Vec3d& e, cv::Point2d warped, cv::Point2d
     s.along = (r.x * d.x + r.y * d.y) / dn;
     s.across = std::fabs(r.x * d.y - r.y * d.x) / dn;
     return s;
+}
+
+ParallaxSplit split_residual(const EpipoleFit& f, cv::Point2d warped, cv::Point2d cur) {
+    if (!f.general) return split_residual(f.e, warped, cur);
+    const cv::Vec3d l = f.F * cv::Vec3d(warped.x, warped.y, 1.0);
+    const double ln = std::hypot(l[0], l[1]);
+    const cv::Point2d r = cur - warped;
+    ParallaxSplit s;
+    if (!(ln > 1e-12)) {
+        s.across = std::hypot(r.x, r.y);
+        return s;
+    }
+    s.across = std::fabs(l.dot(cv::Vec3d(cur.x, cur.y, 1.0))) / ln;
+    s.along = (r.x * l[1] - r.y * l[0]) / ln;  // signed along the line's direction
+    return s;
+}
+
+// True when the fit's supporting residuals all move alike: one object in a
+// straight line, not parallax of many heights.
+static bool coherent_support(const std::vector<cv::Point2d>& warped, const std::vector<cv::Point2d>& cur,
+                             const std::vector<int>& sig, const std::vector<uint8_t>& in, const EpipoleParams& p) {
+    std::vector<double> rx, ry;
+    for (size_t j = 0; j < sig.size(); ++j)
+        if (in[j]) rx.push_back(cur[sig[j]].x - warped[sig[j]].x), ry.push_back(cur[sig[j]].y - warped[sig[j]].y);
+    if (rx.empty()) return false;
+    std::vector<double> sx = rx, sy = ry;
+    std::nth_element(sx.begin(), sx.begin() + sx.size() / 2, sx.end());
+    std::nth_element(sy.begin(), sy.begin() + sy.size() / 2, sy.end());
+    const double mx = sx[sx.size() / 2], my = sy[sy.size() / 2];
+    const double tol = std::max(p.coherent_floor, p.coherent_tolerance * std::hypot(mx, my));
+    size_t alike = 0;
+    for (size_t j = 0; j < rx.size(); ++j) alike += std::hypot(rx[j] - mx, ry[j] - my) < tol;
+    return alike >= p.max_coherent_share * rx.size();
+}
+
+EpipoleFit fit_fundamental(const std::vector<cv::Point2d>& warped, const std::vector<cv::Point2d>& cur, cv::Size frame,
+                           const EpipoleParams& p) {
+    EpipoleFit fit;
+    std::vector<int> sig;
+    for (size_t i = 0; i < warped.size(); ++i) {
+        const cv::Point2d r = cur[i] - warped[i];
+        if (std::hypot(r.x, r.y) > p.min_residual) sig.push_back(static_cast<int>(i));
+    }
+    fit.significant = static_cast<int>(sig.size());
+    if (fit.significant < p.min_significant || fit.significant < p.min_significant_share * warped.size()) return fit;
+    std::vector<uint8_t> all(sig.size(), 1);
+    if (cells_of(cur, sig, all, frame) < p.min_cells) return fit;
+    fit.tried = true;
+    std::vector<cv::Point2f> a(warped.size()), b(cur.size());
+    for (size_t i = 0; i < warped.size(); ++i) a[i] = warped[i], b[i] = cur[i];
+    cv::Mat F, inlier;
+    try {
+        // OpenCV's RANSAC seeds its own generator: the same points give the same F.
+        F = cv::findFundamentalMat(a, b, cv::FM_RANSAC, p.fundamental_threshold, 0.99, 500, inlier);
+        if (F.rows != 3 || F.cols != 3) return fit;  // degenerate (or several solutions)
+        // RANSAC's F comes from 7 points and is off by up to its threshold;
+        // the 8-point solution on all its inliers is the least-squares one.
+        std::vector<cv::Point2f> ia, ib;
+        for (size_t i = 0; i < a.size(); ++i)
+            if (inlier.at<uint8_t>(static_cast<int>(i))) ia.push_back(a[i]), ib.push_back(b[i]);
+        if (ia.size() >= 8) {
+            const cv::Mat R = cv::findFundamentalMat(ia, ib, cv::FM_8POINT);
+            if (R.rows == 3 && R.cols == 3) F = R;
+        }
+    } catch (const cv::Exception&) {
+        return fit;
+    }
+    F.convertTo(cv::Mat(3, 3, CV_64F, fit.F.val), CV_64F);
+    fit.general = true;
+    cv::SVD svd(cv::Mat(fit.F.t()), cv::SVD::FULL_UV);
+    fit.e = cv::Vec3d(svd.vt.at<double>(2, 0), svd.vt.at<double>(2, 1), svd.vt.at<double>(2, 2));
+    std::vector<uint8_t> in(sig.size(), 0);
+    for (size_t j = 0; j < sig.size(); ++j) {
+        const ParallaxSplit s = split_residual(fit, warped[sig[j]], cur[sig[j]]);
+        in[j] = s.across < p.tolerance + p.angle_tolerance * std::fabs(s.along);
+        fit.support += in[j];
+    }
+    fit.cells = cells_of(cur, sig, in, frame);
+    fit.ok = fit.support >= p.min_support_share * fit.significant && fit.cells >= p.min_cells &&
+             !coherent_support(warped, cur, sig, in, p);
+    return fit;
 }
 
 EpipoleFit fit_epipole(const std::vector<cv::Point2d>& warped, const std::vector<cv::Point2d>& cur,
@@ -147,17 +229,7 @@ EpipoleFit fit_epipole(const std::vector<cv::Point2d>& warped, const std::vector
     // lines through a common point (at infinity), but all alike; structure
     // at different heights has parallax of many sizes.
     if (fit.ok) {
-        std::vector<double> rx, ry;
-        for (size_t j = 0; j < sig.size(); ++j)
-            if (in[j]) rx.push_back(cur[sig[j]].x - warped[sig[j]].x), ry.push_back(cur[sig[j]].y - warped[sig[j]].y);
-        std::vector<double> sx = rx, sy = ry;
-        std::nth_element(sx.begin(), sx.begin() + sx.size() / 2, sx.end());
-        std::nth_element(sy.begin(), sy.begin() + sy.size() / 2, sy.end());
-        const double mx = sx[sx.size() / 2], my = sy[sy.size() / 2];
-        const double tol = std::max(p.coherent_floor, p.coherent_tolerance * std::hypot(mx, my));
-        size_t alike = 0;
-        for (size_t j = 0; j < rx.size(); ++j) alike += std::hypot(rx[j] - mx, ry[j] - my) < tol;
-        fit.coherent = alike >= p.max_coherent_share * rx.size();
+        fit.coherent = coherent_support(warped, cur, sig, in, p);
         fit.ok = !fit.coherent;
     }
     return fit;

@@ -21,6 +21,7 @@ struct Scoring {
     std::vector<int> windows;     // l = 1, 2, 4, ..., W
     std::vector<double> g;        // per match: noise unit (keypoint scale)
     std::vector<cv::Point2d> e;   // per match and window: residual; NaN where the chain is too short
+    std::vector<uint8_t> was_moving;  // per match: a candidate in the previous frame
 };
 
 // Window lengths 1, 2, 4, ..., then W ("mean": 1 only).
@@ -79,8 +80,15 @@ std::vector<EpipoleFit> window_epipoles(const Scoring& c) {
             now.push_back(c.m.cur[i]);
             warped.push_back(c.m.cur[i] - c.e[i * nw + w]);
         }
-        if (static_cast<int>(now.size()) >= c.p.min_stat_samples)
-            fits[w] = fit_epipole(warped, now, {}, c.size, c.p.epipole);
+        if (static_cast<int>(now.size()) < c.p.min_stat_samples) continue;
+        fits[w] = fit_epipole(warped, now, {}, c.size, c.p.epipole);
+        // Large residuals no epipole explains: the registration itself may be
+        // off (over 8 frames of an orbit the similarity drifts by more than
+        // 1 px almost everywhere); the two views' F does not need it.
+        if (fits[w].tried && !fits[w].ok && c.p.epipole.fundamental_threshold > 0) {
+            EpipoleFit f = fit_fundamental(warped, now, c.size, c.p.epipole);
+            if (f.ok) fits[w] = std::move(f);
+        }
     }
     return fits;
 }
@@ -88,8 +96,10 @@ std::vector<EpipoleFit> window_epipoles(const Scoring& c) {
 // The static-world test over the residuals: where an epipole explains a
 // window, `test` becomes the part across the epipolar lines (and parallax
 // below the ground); a window whose large residuals none explains is marked
-// in `skip`. True when some window shows parallax (an epipole explains it).
-bool static_world_test(const Scoring& c, ResidualScores& s, std::vector<double>& test, std::vector<uint8_t>& skip) {
+// in `skip`, one tested against a fundamental matrix in `general`. True when
+// some window shows parallax (an epipole explains it).
+bool static_world_test(const Scoring& c, ResidualScores& s, std::vector<double>& test, std::vector<uint8_t>& skip,
+                       std::vector<uint8_t>& general) {
     const Correspondences& m = c.m;
     const std::vector<cv::Point2d>& e = c.e;
     const std::vector<int>& windows = c.windows;
@@ -114,12 +124,13 @@ bool static_world_test(const Scoring& c, ResidualScores& s, std::vector<double>&
         for (size_t u = w; u-- > 0 && !f->ok;) f = &fits[u];
         if (!f->ok) continue;
         s.parallax[w] = 1;
+        general[w] = f->general;
         std::vector<ParallaxSplit> split(n);
         int above = 0, below = 0;
         for (size_t i = 0; i < n; ++i) {
             const cv::Point2d v = e[i * nw + w];
             if (std::isnan(v.x)) continue;
-            split[i] = split_residual(f->e, m.cur[i] - v, m.cur[i]);
+            split[i] = split_residual(*f, m.cur[i] - v, m.cur[i]);
             if (i < inliers.size() && inliers[i] && std::fabs(split[i].along) > p.epipole.min_residual)
                 (split[i].along > 0 ? above : below)++;
         }
@@ -127,8 +138,9 @@ bool static_world_test(const Scoring& c, ResidualScores& s, std::vector<double>&
         // background's parallax has one sign, the ground is the reference
         // plane, and parallax of the other sign (a point "below the
         // ground") is motion along the epipolar line: a vehicle driving
-        // along the flight direction.
-        const int sign = above + below >= p.min_stat_samples
+        // along the flight direction. (Not against F: with the registration
+        // off, the ground has no parallax of zero to take signs from.)
+        const int sign = !f->general && above + below >= p.min_stat_samples
                              ? (above >= p.parallax_sign_share * (above + below)   ? 1
                                 : below >= p.parallax_sign_share * (above + below) ? -1
                                                                                       : 0)
@@ -147,13 +159,57 @@ bool static_world_test(const Scoring& c, ResidualScores& s, std::vector<double>&
 }
 
 
-// T_l per window from the tested magnitudes (0: not tested).
+constexpr int kCells = 4;  // per side of the grid of cell thresholds
+
+int cell_of(cv::Point2d q, cv::Size size) {
+    const int cx = std::clamp(static_cast<int>(kCells * q.x / std::max(1, size.width)), 0, kCells - 1);
+    const int cy = std::clamp(static_cast<int>(kCells * q.y / std::max(1, size.height)), 0, kCells - 1);
+    return cy * kCells + cx;
+}
+
+// T_l per window from the tested magnitudes (0: not tested), and per cell of
+// a 4 x 4 grid from the background points in it: a registration off by a
+// little perspective or lens distortion leaves static residuals that grow
+// towards the frame's edges, and one level for the whole frame flagged 10% of
+// the static points within 20 px of the edge of a swaying low hover, against
+// 1.3% further in. A cell's level only ever raises the window's, and last
+// frame's candidates stay out of it.
 void window_thresholds(const Scoring& c, const std::vector<double>& test, const std::vector<uint8_t>& skip,
-                       ResidualScores& s) {
+                       const std::vector<uint8_t>& general, ResidualScores& s) {
     const MovingObjectParams& p = c.p;
     const size_t n = c.m.prev.size(), nw = c.windows.size();
     std::vector<double> mags;
+    std::vector<std::vector<double>> cell_mags(kCells * kCells);
+    const bool cells = p.rule != "mean" && p.cell_min_samples > 0;
+    if (cells) s.cell_thresholds.assign(nw * kCells * kCells, 0.0);
     for (size_t w = 0; w < nw; ++w) {
+        if (cells && !skip[w]) {
+            for (auto& v : cell_mags) v.clear();
+            for (size_t i = 0; i < n; ++i) {
+                const double t = test[i * nw + w];
+                if (!std::isnan(t) && i < c.inliers.size() && c.inliers[i] && !c.was_moving[i])
+                    cell_mags[cell_of(c.m.cur[i], c.size)].push_back(t / c.g[i]);
+            }
+            double raw[kCells * kCells] = {};
+            for (int k = 0; k < kCells * kCells; ++k)
+                if (static_cast<int>(cell_mags[k].size()) >= p.cell_min_samples)
+                    raw[k] = robust_level(cell_mags[k], p.robust_k);
+            // The registration's error is smooth over the frame; one cell far
+            // above all of its neighbours is an object whose slow part passed
+            // the camera fit (a large box entering a static view). So a cell's
+            // level is at most twice the highest of its neighbours' (once
+            // capped the corners of a low hover, where the error is largest).
+            for (int k = 0; k < kCells * kCells; ++k) {
+                double next = 0.0;
+                for (int dy = -1; dy <= 1; ++dy)
+                    for (int dx = -1; dx <= 1; ++dx) {
+                        const int x = k % kCells + dx, y = k / kCells + dy;
+                        if ((dx || dy) && x >= 0 && x < kCells && y >= 0 && y < kCells)
+                            next = std::max(next, raw[y * kCells + x]);
+                    }
+                s.cell_thresholds[w * kCells * kCells + k] = std::min(raw[k], 2.0 * next);
+            }
+        }
         mags.clear();
         for (size_t i = 0; i < n; ++i) {
             const double t = test[i * nw + w];
@@ -167,7 +223,8 @@ void window_thresholds(const Scoring& c, const std::vector<double>& test, const 
             s.thresholds[w] = sum / mags.size();
         } else {
             if (static_cast<int>(mags.size()) < p.min_stat_samples || skip[w]) continue;
-            s.thresholds[w] = std::max(p.min_residual, robust_level(mags, p.robust_k));
+            const double floor = general[w] ? std::max(p.min_residual, p.epipole.fundamental_min_test) : p.min_residual;
+            s.thresholds[w] = std::max(floor, robust_level(mags, p.robust_k));
         }
     }
 }
@@ -208,10 +265,13 @@ void score_match(const Scoring& c, size_t i, const std::vector<double>& test, bo
         if (!(s.thresholds[w] > 0)) continue;
         const double mag = std::hypot(v.x, v.y);
         if (mag / l > p.max_speed) break;
+        const double T = s.cell_thresholds.empty()
+                             ? s.thresholds[w]
+                             : std::max(s.thresholds[w], s.cell_thresholds[w * kCells * kCells + cell_of(c.m.cur[i], c.size)]);
         s.steady[i] = l;
         s.velocity[i] = v * (1.0 / l);  // the longest steady window wins
-        s.velocity_sigma[i] = gi * s.thresholds[w] / l;
-        s.score[i] = std::max(s.score[i], test[i * nw + w] / (gi * s.thresholds[w]));
+        s.velocity_sigma[i] = gi * T / l;
+        s.score[i] = std::max(s.score[i], test[i * nw + w] / (gi * T));
     }
     if (strict && (!steady || seen < p.parallax_min_chain)) s.score[i] = 0.0;
     s.flag[i] = s.score[i] > 1.0;
@@ -223,7 +283,11 @@ ResidualScores score_residuals(const MovingObjectParams& p, cv::Size analysis_si
                                const std::vector<KeypointChain>& chains, const Correspondences& m,
                                const Features& cur, const cv::Matx33d& A, const std::vector<uint8_t>& inliers) {
     const size_t n = m.prev.size();
-    Scoring c{p, analysis_size, m, inliers, window_lengths(p), noise_units(p, m, cur), {}};
+    Scoring c{p, analysis_size, m, inliers, window_lengths(p), noise_units(p, m, cur), {}, std::vector<uint8_t>(n, 0)};
+    for (size_t i = 0; i < n; ++i) {
+        const int pk = m.prev_index[i];
+        c.was_moving[i] = pk >= 0 && pk < static_cast<int>(chains.size()) && chains[pk].moving;
+    }
     c.e = residuals(m, chains, A, c.windows);
     const size_t nw = c.windows.size();
     ResidualScores s;
@@ -241,9 +305,9 @@ ResidualScores score_residuals(const MovingObjectParams& p, cv::Size analysis_si
     std::vector<double> test(n * nw, std::nan(""));
     for (size_t i = 0; i < n * nw; ++i)
         if (!std::isnan(c.e[i].x)) test[i] = std::sqrt(c.e[i].x * c.e[i].x + c.e[i].y * c.e[i].y);  // not hypot: 3% of pass 1
-    std::vector<uint8_t> skip(nw, 0);
-    const bool depth = p.parallax && p.rule != "mean" && static_world_test(c, s, test, skip);
-    window_thresholds(c, test, skip, s);
+    std::vector<uint8_t> skip(nw, 0), general(nw, 0);
+    const bool depth = p.parallax && p.rule != "mean" && static_world_test(c, s, test, skip, general);
+    window_thresholds(c, test, skip, general, s);
     for (size_t i = 0; i < n; ++i) score_match(c, i, test, depth, s);
     return s;
 }

@@ -91,6 +91,9 @@ struct MovingObjectParams {
     double min_residual = 0.8;     // analysis px, floor of the robust threshold
     int chain_frames = 8;          // longest residual window (1 = single frame)
     int min_stat_samples = 12;
+    // Static points of one cell of a 4 x 4 grid needed for its own threshold
+    // (residual_scoring.cpp; 0: one threshold per window).
+    int cell_min_samples = 24;
     double noise_size_ref = 4.0;   // keypoint size (analysis px) above which residual noise grows as sqrt(size)
     double consistency_ratio = 0.4;  // steadiness test of the windows (robust rule)
     double max_speed = 16.0;       // analysis px/frame; faster "motion" is a mismatch

@@ -34,6 +34,10 @@ struct EpipoleFit {
     int support = 0;      // of those, points within `tolerance` of their epipolar line
     bool coherent = false;  // the support moves alike (one large mover, not parallax)
     int cells = 0;        // 4 x 4 grid cells the support covers (the significant points must cover min_cells too)
+    // fit_fundamental: the two views' fundamental matrix (the epipolar line of
+    // a warped point w is F w; e is its epipole in the current frame).
+    bool general = false;
+    cv::Matx33d F = cv::Matx33d::zeros();
 };
 
 struct EpipoleParams {
@@ -56,12 +60,28 @@ struct EpipoleParams {
     double max_coherent_share = 0.5;
     double coherent_floor = 0.3;
     double coherent_tolerance = 0.15;
+    // fit_fundamental's RANSAC: largest distance from the epipolar line (px)
+    // of a point that supports F; 0 switches the fallback off.
+    double fundamental_threshold = 1.0;
+    // px: floor of the residual threshold in a window tested against F. Its
+    // 7 degrees of freedom fit most static points to a few hundredths of a
+    // pixel but leave a longer tail than the epipole's test, which the
+    // ordinary floor (0.8) lets through (docs/moving_objects.md, "Parallax").
+    double fundamental_min_test = 1.5;
 };
 
 // warped[i] = H p_i, cur[i] = p'_i; `use` selects the points to fit from
 // (empty = all). `frame` is the frame size (for the spread test).
 EpipoleFit fit_epipole(const std::vector<cv::Point2d>& warped, const std::vector<cv::Point2d>& cur,
                        const std::vector<uint8_t>& use, cv::Size frame, const EpipoleParams& p);
+
+// Where the registration itself is off (a camera that turns as it orbits, a
+// similarity that leaves the ground's perspective), residuals of static points
+// no longer meet in one epipole, but the two views still have a fundamental
+// matrix: fitted by RANSAC (OpenCV, fixed seed) to all the points offered, it
+// explains the significant residuals or not by the same rules as fit_epipole.
+EpipoleFit fit_fundamental(const std::vector<cv::Point2d>& warped, const std::vector<cv::Point2d>& cur, cv::Size frame,
+                           const EpipoleParams& p);
 
 // The residual cur - warped split into its part along the epipolar line
 // (static parallax) and its distance across it (motion over the ground).
@@ -70,5 +90,7 @@ struct ParallaxSplit {
     double across = 0.0;
 };
 ParallaxSplit split_residual(const cv::Vec3d& e, cv::Point2d warped, cv::Point2d cur);
+// The same against a fit: its epipole, or (general) its fundamental matrix.
+ParallaxSplit split_residual(const EpipoleFit& f, cv::Point2d warped, cv::Point2d cur);
 
 }  // namespace aerostab
