@@ -877,7 +877,7 @@ TEST_P(SynthScene, MeetsTheDetectionBar) {
 
 INSTANTIATE_TEST_SUITE_P(Scenes, SynthScene,
                          testing::Values(SynthCase{"static-movers", 1, 0, 0.79, 0.33},
-                                         SynthCase{"hover", 2, 1, 0.79, 0.18}),
+                                         SynthCase{"hover", 2, 1, 0.79, 0.19}),
                          [](const testing::TestParamInfo<SynthCase>& i) {
                              std::string n = i.param.scene;
                              std::replace(n.begin(), n.end(), '-', '_');

@@ -120,3 +120,58 @@ TEST(PointTracker, AnalyzerTrackingAgreesWithMatchingAndFallsBackOnAJump) {
     bad.tracking = "optical";
     EXPECT_THROW(Analyzer(bad, world.size()), std::invalid_argument);
 }
+
+// Small vehicles of an oblique view (9 x 6 analysis px, about as bright as
+// the ground, driving 2 px a frame over it): points that start on a vehicle
+// follow it, not the ground around it. An 11 px window, larger than the car,
+// takes in the ground's stronger texture.
+TEST(PointTracker, PointsOnSmallVehiclesFollowThem) {
+    const cv::Mat world = small_world();
+    ASSERT_FALSE(world.empty());
+    cv::Mat ground;
+    cv::cvtColor(world, ground, cv::COLOR_BGR2GRAY);
+    const cv::Point shift(2, 0);
+    std::vector<cv::Rect> cars;
+    for (int y = 30; y + 6 < ground.rows - 30; y += 40)
+        for (int x = 30 + (y / 40 % 2) * 20; x + 9 < ground.cols - 30; x += 50) cars.emplace_back(x, y, 9, 6);
+    auto draw = [&](cv::Point off) {
+        cv::Mat f = ground.clone();
+        for (const cv::Rect& r : cars) {
+            const cv::Rect q = r + off;
+            // A car about as bright as the road, its few details weaker than
+            // the ground's texture around it.
+            const double m = cv::mean(ground(r + cv::Point(0, 0)))[0];
+            f(q).setTo(m - 12);
+            f(cv::Rect(q.x + 5, q.y + 1, 2, 4)).setTo(m + 18);  // windscreen
+            f(cv::Rect(q.x + 1, q.y + 2, 2, 2)).setTo(m + 8);   // roof
+        }
+        return f;
+    };
+    auto follow_share = [&](const PointTrackerParams& p, int& on_cars) {
+        const TrackFrame f0 = prepare_track_frame(draw({0, 0}), p);
+        const TrackFrame f1 = prepare_track_frame(draw(shift), p);
+        std::vector<cv::KeyPoint> pts1;
+        const Correspondences c = track_points(f0, seed_points(f0, p), f1, p, [](const cv::Point2f& q) { return q; }, pts1);
+        int follow = 0;
+        on_cars = 0;
+        for (size_t i = 0; i < c.prev.size(); ++i) {
+            const cv::Point2d q = c.prev[i];
+            bool on = false;
+            for (const cv::Rect& r : cars) on |= q.x >= r.x && q.x <= r.x + r.width - 1 && q.y >= r.y && q.y <= r.y + r.height - 1;
+            if (!on) continue;
+            ++on_cars;
+            follow += cv::norm(c.cur[i] - c.prev[i] - cv::Point2d(shift)) < 0.5;
+        }
+        return on_cars ? static_cast<double>(follow) / on_cars : 0.0;
+    };
+    PointTrackerParams p;
+    int n = 0, n11 = 0;
+    const double share = follow_share(p, n);
+    PointTrackerParams p11 = p;
+    p11.window = 11;
+    const double share11 = follow_share(p11, n11);
+    std::printf("[ figures  ] %zu cars: points on them following them, window %d: %.2f of %d; window 11: %.2f of %d\n",
+                cars.size(), p.window, share, n, share11, n11);
+    EXPECT_GE(n, static_cast<int>(cars.size()) * 3 / 4);  // corners on most cars
+    EXPECT_GE(share, 0.7);  // 0.77 at 7 px (0.54 at 11)
+}

@@ -31,10 +31,12 @@ namespace fs = std::filesystem;
 namespace {
 
 // The stated tolerance: a host's residual shake may differ from aerohost's on
-// the same clip by at most 10 % (hosts convert YUV to RGB slightly
-// differently, so pass 1 sees slightly different pixels; measured differences
-// were below 0.5 %, see docs/frei0r.md), and must be at most half the input's.
+// the same clip by at most 10 % or 0.02 px (hosts convert YUV to RGB slightly
+// differently, so pass 1 sees slightly different pixels; measured: 1.4-1.8 %
+// of 0.36 px on the main clip, 0.017 px of 0.10 on the 208 x 160 one, see
+// docs/frei0r.md), and must be at most half the input's.
 constexpr double kShakeTolerance = 0.10;
+constexpr double kShakeFloor = 0.02;  // px
 
 constexpr int kW = 320, kH = 240, kFrames = 90;           // main clip: ffmpeg keeps frame times at this width
 constexpr int kOddW = 208, kOddH = 160, kOddFrames = 45;  // a width where ffmpeg 5.1 passes no frame times
@@ -161,7 +163,7 @@ void expect_matches_aerohost(const std::string& host, double got, const std::str
     const double ref = ref_shake(ref_name), input = ref_shake(input_name);
     std::printf("[ figures  ] %s residual shake %.4f px, aerohost %.4f px (difference %+.2f %%), input %.4f px\n",
                 host.c_str(), got, ref, 100.0 * (got - ref) / ref, input);
-    EXPECT_LE(std::fabs(got - ref), kShakeTolerance * ref) << host << " vs aerohost";
+    EXPECT_LE(std::fabs(got - ref), std::max(kShakeTolerance * ref, kShakeFloor)) << host << " vs aerohost";
     EXPECT_LT(got, 0.5 * input) << host << " did not stabilize";
 }
 

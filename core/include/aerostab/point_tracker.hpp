@@ -24,7 +24,11 @@ namespace aerostab {
 struct PointTrackerParams {
     int points = 1500;          // points tracked per frame, spread over the grid
     int grid_cols = 8;          // cells across for the spread (rows follow the aspect ratio)
-    int window = 11;            // LK window side, analysis px
+    // LK window side, analysis px. A car of an oblique view is about 9 x 6 px
+    // at 480 px, smaller than an 11 px window, which then tracks the road
+    // around it too; 7 finds more movers on flat and depth scenes alike
+    // (README, "tracking").
+    int window = 7;
     int levels = 3;             // pyramid levels above the base (handles ~60 px per frame with the prediction)
     double max_fb_error = 0.7;  // forward-backward disagreement (px) above which a track is dropped
     double min_distance = 3.0;  // a new corner this close to a tracked point adds nothing
