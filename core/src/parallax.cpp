@@ -22,21 +22,43 @@ cv::Vec3d residual_line(cv::Point2d w, cv::Point2d c) {
     return cv::Vec3d(w.x, w.y, 1.0).cross(cv::Vec3d(c.x, c.y, 1.0));
 }
 
-// Cells of a 4 x 4 grid over the frame holding the points sig[j] with in[j].
+// Cells of the frame grid holding the points sig[j] with in[j].
 int cells_of(const std::vector<cv::Point2d>& pts, const std::vector<int>& sig, const std::vector<uint8_t>& in,
              cv::Size frame) {
-    bool cell[16] = {};
-    for (size_t j = 0; j < sig.size(); ++j) {
-        if (!in[j]) continue;
-        const cv::Point2d c = pts[sig[j]];
-        const int cx = std::clamp(static_cast<int>(4.0 * c.x / std::max(1, frame.width)), 0, 3);
-        const int cy = std::clamp(static_cast<int>(4.0 * c.y / std::max(1, frame.height)), 0, 3);
-        cell[cy * 4 + cx] = true;
-    }
+    bool cell[kFrameCells * kFrameCells] = {};
+    for (size_t j = 0; j < sig.size(); ++j)
+        if (in[j]) cell[frame_cell(pts[sig[j]], frame)] = true;
     return static_cast<int>(std::count(std::begin(cell), std::end(cell), true));
 }
 
+// The points offered (all where `use` is empty) whose residual is
+// significant; fit.tried when they are enough and spread over the frame for
+// a fit. Depth shows all over the frame; a few movers (even a large one) do not.
+std::vector<int> significant_residuals(const std::vector<cv::Point2d>& warped, const std::vector<cv::Point2d>& cur,
+                                       const std::vector<uint8_t>& use, cv::Size frame, const EpipoleParams& p,
+                                       EpipoleFit& fit) {
+    std::vector<int> sig;
+    int offered = 0;
+    for (size_t i = 0; i < warped.size(); ++i) {
+        if (!use.empty() && !use[i]) continue;
+        ++offered;
+        const cv::Point2d r = cur[i] - warped[i];
+        if (std::hypot(r.x, r.y) > p.min_residual) sig.push_back(static_cast<int>(i));
+    }
+    fit.significant = static_cast<int>(sig.size());
+    if (fit.significant < p.min_significant || fit.significant < p.min_significant_share * offered) return sig;
+    const std::vector<uint8_t> all(sig.size(), 1);
+    fit.tried = cells_of(cur, sig, all, frame) >= p.min_cells;
+    return sig;
+}
+
 }  // namespace
+
+int frame_cell(cv::Point2d q, cv::Size frame) {
+    const int cx = std::clamp(static_cast<int>(kFrameCells * q.x / std::max(1, frame.width)), 0, kFrameCells - 1);
+    const int cy = std::clamp(static_cast<int>(kFrameCells * q.y / std::max(1, frame.height)), 0, kFrameCells - 1);
+    return cy * kFrameCells + cx;
+}
 
 ParallaxSplit split_residual(const cv::Vec3d& e, cv::Point2d warped, cv::Point2d cur) {
     const cv::Point2d r = cur - warped;
@@ -89,16 +111,8 @@ static bool coherent_support(const std::vector<cv::Point2d>& warped, const std::
 EpipoleFit fit_fundamental(const std::vector<cv::Point2d>& warped, const std::vector<cv::Point2d>& cur, cv::Size frame,
                            const EpipoleParams& p) {
     EpipoleFit fit;
-    std::vector<int> sig;
-    for (size_t i = 0; i < warped.size(); ++i) {
-        const cv::Point2d r = cur[i] - warped[i];
-        if (std::hypot(r.x, r.y) > p.min_residual) sig.push_back(static_cast<int>(i));
-    }
-    fit.significant = static_cast<int>(sig.size());
-    if (fit.significant < p.min_significant || fit.significant < p.min_significant_share * warped.size()) return fit;
-    std::vector<uint8_t> all(sig.size(), 1);
-    if (cells_of(cur, sig, all, frame) < p.min_cells) return fit;
-    fit.tried = true;
+    const std::vector<int> sig = significant_residuals(warped, cur, {}, frame, p, fit);
+    if (!fit.tried) return fit;
     std::vector<cv::Point2f> a(warped.size()), b(cur.size());
     for (size_t i = 0; i < warped.size(); ++i) a[i] = warped[i], b[i] = cur[i];
     cv::Mat F, inlier;
@@ -129,28 +143,19 @@ EpipoleFit fit_fundamental(const std::vector<cv::Point2d>& warped, const std::ve
         fit.support += in[j];
     }
     fit.cells = cells_of(cur, sig, in, frame);
-    fit.ok = fit.support >= p.min_support_share * fit.significant && fit.cells >= p.min_cells &&
-             !coherent_support(warped, cur, sig, in, p);
+    fit.ok = fit.support >= p.min_support_share * fit.significant && fit.cells >= p.min_cells;
+    if (fit.ok) {  // as in fit_epipole
+        fit.coherent = coherent_support(warped, cur, sig, in, p);
+        fit.ok = !fit.coherent;
+    }
     return fit;
 }
 
 EpipoleFit fit_epipole(const std::vector<cv::Point2d>& warped, const std::vector<cv::Point2d>& cur,
                        const std::vector<uint8_t>& use, cv::Size frame, const EpipoleParams& p) {
     EpipoleFit fit;
-    std::vector<int> sig;
-    int offered = 0;
-    for (size_t i = 0; i < warped.size(); ++i) {
-        if (!use.empty() && !use[i]) continue;
-        ++offered;
-        const cv::Point2d r = cur[i] - warped[i];
-        if (std::hypot(r.x, r.y) > p.min_residual) sig.push_back(static_cast<int>(i));
-    }
-    fit.significant = static_cast<int>(sig.size());
-    if (fit.significant < p.min_significant || fit.significant < p.min_significant_share * offered) return fit;
-    // Depth shows all over the frame; a few movers (even a large one) do not.
-    std::vector<uint8_t> all(sig.size(), 1);
-    if (cells_of(cur, sig, all, frame) < p.min_cells) return fit;
-    fit.tried = true;
+    const std::vector<int> sig = significant_residuals(warped, cur, use, frame, p, fit);
+    if (!fit.tried) return fit;
 
     std::vector<cv::Vec3d> lines(sig.size());
     std::vector<cv::Point2d> w(sig.size()), r(sig.size());

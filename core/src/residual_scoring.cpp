@@ -159,57 +159,56 @@ bool static_world_test(const Scoring& c, ResidualScores& s, std::vector<double>&
 }
 
 
-constexpr int kCells = 4;  // per side of the grid of cell thresholds
+constexpr int kCells = kFrameCells * kFrameCells;
 
-int cell_of(cv::Point2d q, cv::Size size) {
-    const int cx = std::clamp(static_cast<int>(kCells * q.x / std::max(1, size.width)), 0, kCells - 1);
-    const int cy = std::clamp(static_cast<int>(kCells * q.y / std::max(1, size.height)), 0, kCells - 1);
-    return cy * kCells + cx;
-}
-
-// T_l per window from the tested magnitudes (0: not tested), and per cell of
-// a 4 x 4 grid from the background points in it: a registration off by a
+// Window w's level per cell of the frame grid (parallax.hpp) from the
+// background points in it, into levels[0 .. kCells): a registration off by a
 // little perspective or lens distortion leaves static residuals that grow
 // towards the frame's edges, and one level for the whole frame flagged 10% of
 // the static points within 20 px of the edge of a swaying low hover, against
-// 1.3% further in. A cell's level only ever raises the window's, and last
-// frame's candidates stay out of it.
+// 1.3% further in. Last frame's candidates stay out of it. 0: too few points.
+void cell_levels(const Scoring& c, const std::vector<double>& test, size_t w,
+                 std::vector<std::vector<double>>& cell_mags, double* levels) {
+    const MovingObjectParams& p = c.p;
+    const size_t n = c.m.prev.size(), nw = c.windows.size();
+    for (auto& v : cell_mags) v.clear();
+    for (size_t i = 0; i < n; ++i) {
+        const double t = test[i * nw + w];
+        if (!std::isnan(t) && i < c.inliers.size() && c.inliers[i] && !c.was_moving[i])
+            cell_mags[frame_cell(c.m.cur[i], c.size)].push_back(t / c.g[i]);
+    }
+    double raw[kCells] = {};
+    for (int k = 0; k < kCells; ++k)
+        if (static_cast<int>(cell_mags[k].size()) >= p.cell_min_samples) raw[k] = robust_level(cell_mags[k], p.robust_k);
+    // The registration's error is smooth over the frame; one cell far above
+    // all of its neighbours is an object whose slow part passed the camera
+    // fit (a large box entering a static view). So a cell's level is at most
+    // twice the highest of its neighbours' (once capped the corners of a low
+    // hover, where the error is largest).
+    for (int k = 0; k < kCells; ++k) {
+        double next = 0.0;
+        for (int dy = -1; dy <= 1; ++dy)
+            for (int dx = -1; dx <= 1; ++dx) {
+                const int x = k % kFrameCells + dx, y = k / kFrameCells + dy;
+                if ((dx || dy) && x >= 0 && x < kFrameCells && y >= 0 && y < kFrameCells)
+                    next = std::max(next, raw[y * kFrameCells + x]);
+            }
+        levels[k] = std::min(raw[k], 2.0 * next);
+    }
+}
+
+// T_l per window from the tested magnitudes (0: not tested), and the cell
+// levels (cell_levels), which only ever raise the window's.
 void window_thresholds(const Scoring& c, const std::vector<double>& test, const std::vector<uint8_t>& skip,
                        const std::vector<uint8_t>& general, ResidualScores& s) {
     const MovingObjectParams& p = c.p;
     const size_t n = c.m.prev.size(), nw = c.windows.size();
     std::vector<double> mags;
-    std::vector<std::vector<double>> cell_mags(kCells * kCells);
+    std::vector<std::vector<double>> cell_mags(kCells);
     const bool cells = p.rule != "mean" && p.cell_min_samples > 0;
-    if (cells) s.cell_thresholds.assign(nw * kCells * kCells, 0.0);
+    if (cells) s.cell_thresholds.assign(nw * kCells, 0.0);
     for (size_t w = 0; w < nw; ++w) {
-        if (cells && !skip[w]) {
-            for (auto& v : cell_mags) v.clear();
-            for (size_t i = 0; i < n; ++i) {
-                const double t = test[i * nw + w];
-                if (!std::isnan(t) && i < c.inliers.size() && c.inliers[i] && !c.was_moving[i])
-                    cell_mags[cell_of(c.m.cur[i], c.size)].push_back(t / c.g[i]);
-            }
-            double raw[kCells * kCells] = {};
-            for (int k = 0; k < kCells * kCells; ++k)
-                if (static_cast<int>(cell_mags[k].size()) >= p.cell_min_samples)
-                    raw[k] = robust_level(cell_mags[k], p.robust_k);
-            // The registration's error is smooth over the frame; one cell far
-            // above all of its neighbours is an object whose slow part passed
-            // the camera fit (a large box entering a static view). So a cell's
-            // level is at most twice the highest of its neighbours' (once
-            // capped the corners of a low hover, where the error is largest).
-            for (int k = 0; k < kCells * kCells; ++k) {
-                double next = 0.0;
-                for (int dy = -1; dy <= 1; ++dy)
-                    for (int dx = -1; dx <= 1; ++dx) {
-                        const int x = k % kCells + dx, y = k / kCells + dy;
-                        if ((dx || dy) && x >= 0 && x < kCells && y >= 0 && y < kCells)
-                            next = std::max(next, raw[y * kCells + x]);
-                    }
-                s.cell_thresholds[w * kCells * kCells + k] = std::min(raw[k], 2.0 * next);
-            }
-        }
+        if (cells && !skip[w]) cell_levels(c, test, w, cell_mags, &s.cell_thresholds[w * kCells]);
         mags.clear();
         for (size_t i = 0; i < n; ++i) {
             const double t = test[i * nw + w];
@@ -244,6 +243,7 @@ void score_match(const Scoring& c, size_t i, const std::vector<double>& test, bo
     const std::vector<int>& windows = c.windows;
     const size_t nw = windows.size();
     const double gi = c.g[i];
+    const int cell = s.cell_thresholds.empty() ? -1 : frame_cell(c.m.cur[i], c.size);  // -1: no cell levels
     bool steady = true;
     int seen = 0;
     for (size_t w = 0; w < nw && steady; ++w) {
@@ -265,9 +265,7 @@ void score_match(const Scoring& c, size_t i, const std::vector<double>& test, bo
         if (!(s.thresholds[w] > 0)) continue;
         const double mag = std::hypot(v.x, v.y);
         if (mag / l > p.max_speed) break;
-        const double T = s.cell_thresholds.empty()
-                             ? s.thresholds[w]
-                             : std::max(s.thresholds[w], s.cell_thresholds[w * kCells * kCells + cell_of(c.m.cur[i], c.size)]);
+        const double T = cell < 0 ? s.thresholds[w] : std::max(s.thresholds[w], s.cell_thresholds[w * kCells + cell]);
         s.steady[i] = l;
         s.velocity[i] = v * (1.0 / l);  // the longest steady window wins
         s.velocity_sigma[i] = gi * T / l;

@@ -26,6 +26,11 @@
 
 namespace aerostab {
 
+// The frame's grid of kFrameCells x kFrameCells cells (the spread of a fit's
+// support; the cell thresholds of residual_scoring): the cell of q, row-major.
+constexpr int kFrameCells = 4;
+int frame_cell(cv::Point2d q, cv::Size frame);
+
 struct EpipoleFit {
     bool ok = false;      // a common epipole explains the residuals (parallax is present)
     bool tried = false;   // enough significant residuals to look for one (so !ok: unexplained)

@@ -30,7 +30,7 @@ struct ResidualScores {
     std::vector<double> velocity_sigma;
     std::vector<int> steady;  // longest window passing the steadiness test and tested against a threshold
     std::vector<double> thresholds;  // per window (l = 1, 2, 4, ...); 0 = not tested
-    // per window and cell of a 4 x 4 grid: the threshold where the static
+    // per window and cell of the frame grid (parallax.hpp, frame_cell): the threshold where the static
     // points of that part of the frame leave larger residuals (0 = the window's)
     std::vector<double> cell_thresholds;
     std::vector<uint8_t> parallax;   // per window: the static-world test ran on the across part
