@@ -21,6 +21,7 @@ add_executable(core_tests
   test_parallax.cpp
   test_residual_scoring.cpp
   test_point_tracker.cpp
+  test_frame_difference.cpp
   test_planar.cpp
   test_neighbour_fill.cpp
 )

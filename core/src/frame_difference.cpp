@@ -81,14 +81,66 @@ void FrameHistory::push(const cv::Mat& gray, const cv::Matx33d& motion, bool mot
     while (history_.size() > hist_cap) history_.pop_back();
 }
 
-void FrameHistory::difference(const cv::Rect& window, int l1, int l2, cv::Mat& d, cv::Mat& valid) const {
+void FrameHistory::aligned_reference(int l, const cv::Rect& window, const cv::Rect2d& seed, int align, cv::Mat& ref,
+                                     cv::Mat& valid) const {
+    if (align <= 0) {
+        warp_reference(l, window, ref, valid);
+        return;
+    }
+    const cv::Rect big(window.x - align, window.y - align, window.width + 2 * align, window.height + 2 * align);
+    cv::Mat bref, bvalid;
+    warp_reference(l, big, bref, bvalid);
+    const cv::Mat cur = history_[0].gray(window);
+    cv::Mat ring(window.size(), CV_8U, cv::Scalar(255));
+    ring(centres_inside(grow(seed, 2.0), window)).setTo(0);
+    // Mean absolute difference over the ring at shift (dx, dy), offset by align; < 0: too few pixels.
+    cv::Mat diff, m;
+    auto cost = [&](int dx, int dy) {
+        const cv::Rect r(dx, dy, window.width, window.height);
+        cv::bitwise_and(ring, bvalid(r), m);
+        if (cv::countNonZero(m) < 20) return -1.0;
+        cv::absdiff(cur, bref(r), diff);
+        return cv::mean(diff, m)[0];
+    };
+    // Descent from no shift over the 8 neighbours (the cost of a smoothed
+    // texture is unimodal over a few pixels): about 20 shifts instead of all
+    // 49. No shift is kept unless another is 5% better.
+    cv::Point best(align, align);
+    double best_cost = cost(align, align);
+    if (best_cost < 0) {
+        warp_reference(l, window, ref, valid);
+        return;
+    }
+    best_cost *= 0.95;
+    for (bool moved = true; moved;) {
+        moved = false;
+        const cv::Point at = best;
+        for (int dy = -1; dy <= 1; ++dy)
+            for (int dx = -1; dx <= 1; ++dx) {
+                const cv::Point q(at.x + dx, at.y + dy);
+                if ((!dx && !dy) || q.x < 0 || q.y < 0 || q.x > 2 * align || q.y > 2 * align) continue;
+                const double c = cost(q.x, q.y);
+                if (c >= 0 && c < best_cost) {
+                    best_cost = c;
+                    best = q;
+                    moved = true;
+                }
+            }
+    }
+    const cv::Rect r(best.x, best.y, window.width, window.height);
+    ref = bref(r).clone();
+    valid = bvalid(r).clone();
+}
+
+void FrameHistory::difference(const cv::Rect& window, int l1, int l2, cv::Mat& d, cv::Mat& valid,
+                              const cv::Rect2d& seed, int align) const {
     const cv::Mat cur = history_[0].gray(window);
     cv::Mat r1;
-    warp_reference(l1, window, r1, valid);
+    aligned_reference(l1, window, seed, align, r1, valid);
     cv::absdiff(cur, r1, d);
     if (l2 > l1) {
         cv::Mat r2, v2, d2;
-        warp_reference(l2, window, r2, v2);
+        aligned_reference(l2, window, seed, align, r2, v2);
         cv::absdiff(cur, r2, d2);
         d = cv::min(d, d2);
         valid &= v2;
@@ -97,7 +149,7 @@ void FrameHistory::difference(const cv::Rect& window, int l1, int l2, cv::Mat& d
 }
 
 bool FrameHistory::diff_box(const MovingObjectParams& p, const cv::Rect2d& seed, double speed,
-                            const std::vector<cv::Rect2d>& others, cv::Rect2d& out, double& strength) const {
+                            const std::vector<cv::Rect2d>& others, cv::Rect2d& out, double& strength, int align) const {
     const int avail = static_cast<int>(history_.size()) - 1;
     if (avail < 1) return false;
     const double side = std::max(seed.width, seed.height);
@@ -116,7 +168,7 @@ bool FrameHistory::diff_box(const MovingObjectParams& p, const cv::Rect2d& seed,
     if (clipped.width < 6 || clipped.height < 6) return false;
 
     cv::Mat d, valid;
-    difference(clipped, l1, l2, d, valid);
+    difference(clipped, l1, l2, d, valid, seed, align);
     const std::optional<double> level = ring_threshold(p, d, valid, clipped, seed);
     if (!level) return false;
     const double T = *level;

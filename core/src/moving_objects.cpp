@@ -22,6 +22,8 @@ void validate(const MovingObjectParams& p) {
     if (p.chain_frames < 1 || p.chain_frames > 64) throw std::invalid_argument("chain_frames must be 1..64");
     if (p.diff_max_lag < 1 || p.diff_max_lag > 200) throw std::invalid_argument("diff_max_lag must be 1..200");
     if (p.scan_lag < 1 || p.scan_lag > p.diff_max_lag) throw std::invalid_argument("scan_lag must be 1..diff_max_lag");
+    if (p.parallax_diff_lag < 1 || p.parallax_align < 0 || p.parallax_align > 16)
+        throw std::invalid_argument("parallax_diff_lag must be at least 1 and parallax_align 0..16");
     if (!(p.robust_k > 0) || !(p.cluster.radius > 0) || p.min_points < 1 || p.tracker.confirm_hits < 1 ||
         p.tracker.max_misses < 0 || !(p.tracker.gate_chi2 > 0))
         throw std::invalid_argument("moving-object parameters out of range");
@@ -89,7 +91,7 @@ std::vector<uint8_t> MovingObjectDetector::candidates(const Correspondences& m, 
     return score_residuals(p_, size_, chains_, m, cur, registration, inliers).flag;
 }
 
-void MovingObjectDetector::search_tracks(std::vector<ObjectDetection>& dets) const {
+void MovingObjectDetector::search_tracks(const MovingObjectParams& p, int align, std::vector<ObjectDetection>& dets) const {
     // The search keeps the other confirmed tracks (those not overlapping this
     // one by 30 %) out of the box: a person beside a vehicle is not the vehicle.
     const std::vector<TrackView> predicted = tracker_.tracks();
@@ -100,14 +102,14 @@ void MovingObjectDetector::search_tracks(std::vector<ObjectDetection>& dets) con
         return o;
     };
     for (const TrackView& t : predicted) {
-        if (!t.confirmed || t.since_keypoints > p_.search_frames) continue;
-        if (std::max(t.box.width, t.box.height) > p_.refine_max_size) continue;
+        if (!t.confirmed || t.since_keypoints > p.search_frames) continue;
+        if (std::max(t.box.width, t.box.height) > p.refine_max_size) continue;
         bool fed = false;
         for (const auto& d : dets) fed = fed || box_iou(d.box, t.box) > 0.05 || overlap_by_spans(d.box, t.box) > 0.3;
         if (fed) continue;
         cv::Rect2d b;
         double strength = 0.0;
-        if (history_.diff_box(p_, t.box, std::hypot(t.velocity.x, t.velocity.y), others_of(t), b, strength) &&
+        if (history_.diff_box(p, t.box, std::hypot(t.velocity.x, t.velocity.y), others_of(t), b, strength, align) &&
             strength > 1.2 && b.area() <= 4.0 * t.box.area() + 16.0 && 4.0 * b.area() + 16.0 >= t.box.area()) {
             ObjectDetection d;
             d.box = b;
@@ -207,12 +209,16 @@ FrameDetections MovingObjectDetector::process(int64_t index, const Correspondenc
     const ResidualScores sc = score_residuals(p_, size_, chains_, m, cur, A, inliers);
     out.candidate = sc.flag;
     out.thresholds = sc.thresholds;
-    std::vector<ObjectDetection> dets = build_regions(p_, m, cur, sc, history_);
+    // With depth the frame difference looks back less far (parallax_diff_lag).
+    const bool depth = shows_parallax(sc);
+    MovingObjectParams dp = p_;
+    if (depth) dp.diff_max_lag = std::min(p_.diff_max_lag, p_.parallax_diff_lag);
+    std::vector<ObjectDetection> dets = build_regions(dp, m, cur, sc, history_);
 
     // Tracking, with a frame-difference search around tracks nothing fed and
     // the scan for movers without keypoints.
     tracker_.predict(index, A, true);
-    if (p_.track_search) search_tracks(dets);
+    if (p_.track_search) search_tracks(dp, depth ? p_.parallax_align : 0, dets);
     if (p_.scan && p_.refine) scan_frame(m, sc, dets);
     tracker_.update(track_detections(dets));
     out.detections = std::move(dets);

@@ -277,6 +277,10 @@ void score_match(const Scoring& c, size_t i, const std::vector<double>& test, bo
 
 }  // namespace
 
+bool shows_parallax(const ResidualScores& s) {
+    return std::any_of(s.parallax.begin(), s.parallax.end(), [](uint8_t v) { return v != 0; });
+}
+
 ResidualScores score_residuals(const MovingObjectParams& p, cv::Size analysis_size,
                                const std::vector<KeypointChain>& chains, const Correspondences& m,
                                const Features& cur, const cv::Matx33d& A, const std::vector<uint8_t>& inliers) {

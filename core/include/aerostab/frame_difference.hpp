@@ -32,9 +32,11 @@ public:
     // `speed` px/frame; false when nothing convincing. Pixels inside `others`
     // (other tracked objects) and outside the seed are not part of it: a
     // neighbour touching the object is not swallowed into its box.
-    // strength: the box's mean difference over the threshold.
+    // strength: the box's mean difference over the threshold. align > 0: each
+    // reference is first shifted by up to align px to register the ring
+    // around the seed (the surface the object is on, with its own parallax).
     bool diff_box(const MovingObjectParams& p, const cv::Rect2d& seed, double speed,
-                  const std::vector<cv::Rect2d>& others, cv::Rect2d& out, double& strength) const;
+                  const std::vector<cv::Rect2d>& others, cv::Rect2d& out, double& strength, int align = 0) const;
     // Full-frame scan (MovingObjectParams::scan): blobs away from `taken` boxes.
     std::vector<ScanBlob> scan(const MovingObjectParams& p, const std::vector<cv::Rect2d>& taken) const;
 
@@ -45,8 +47,13 @@ private:
     };
     // Reference frame l back, warped into `window` of the current frame (and its validity mask).
     void warp_reference(int l, const cv::Rect& window, cv::Mat& ref, cv::Mat& valid) const;
-    // D over `window` for the lags l1 <= l2, zero where a reference is invalid.
-    void difference(const cv::Rect& window, int l1, int l2, cv::Mat& d, cv::Mat& valid) const;
+    // The same, shifted by up to `align` px so that the ring around `seed` registers best.
+    void aligned_reference(int l, const cv::Rect& window, const cv::Rect2d& seed, int align, cv::Mat& ref,
+                           cv::Mat& valid) const;
+    // D over `window` for the lags l1 <= l2, zero where a reference is invalid
+    // (align > 0: with the references aligned around `seed`).
+    void difference(const cv::Rect& window, int l1, int l2, cv::Mat& d, cv::Mat& valid, const cv::Rect2d& seed = {},
+                    int align = 0) const;
 
     cv::Size size_;
     std::deque<Past> history_;  // frames k, k-1, ... (front = current)

@@ -146,6 +146,13 @@ struct MovingObjectParams {
     double scan_parallax = 1.0;
     double parallax_sign_share = 0.9;  // one sign of the background's parallax this common makes the other motion
     int parallax_min_chain = 4;  // frames a keypoint is followed before it can be moving, with depth
+    // The frame difference (refinement, track search) in a frame that shows
+    // parallax: over diff_max_lag frames the structure around an object moves
+    // by several pixels and swamps its difference, so it looks back at most
+    // parallax_diff_lag frames and first registers the surface around the
+    // object (a road, a roof) by a shift of up to parallax_align px.
+    int parallax_diff_lag = 15;
+    int parallax_align = 3;
     TrackerParams tracker;
 };
 
@@ -199,7 +206,7 @@ public:
 
 private:
     // Frame-difference detections around the predicted tracks nothing fed.
-    void search_tracks(std::vector<ObjectDetection>& dets) const;
+    void search_tracks(const MovingObjectParams& p, int align, std::vector<ObjectDetection>& dets) const;
     // The full-frame scan's blobs away from every region, track and parallax.
     void scan_frame(const Correspondences& m, const ResidualScores& sc, std::vector<ObjectDetection>& dets) const;
     // The chains of frame k's keypoints, for the next frame.

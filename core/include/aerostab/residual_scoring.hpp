@@ -37,6 +37,9 @@ struct ResidualScores {
     std::vector<double> along_rate;  // per match: parallax along its epipolar line, px/frame
 };
 
+// Whether some window of the frame showed parallax (the static-world test ran on it).
+bool shows_parallax(const ResidualScores& s);
+
 // Scores of the matches m (prev -> cur) under the background's registration
 // A (analysis pixels); chains: per keypoint of the previous frame
 // (m.prev_index); inliers: the background's, per match.
