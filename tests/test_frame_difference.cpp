@@ -39,16 +39,17 @@ cv::Mat frame(const cv::Mat& ground, int k, cv::Point2d drift, cv::Rect2d& car) 
     return g;
 }
 
-// diff_box of the car from its keypoints' seed (its middle) after `n` frames.
-bool car_box(cv::Point2d drift, int align, cv::Rect2d& box, cv::Rect2d& car) {
+// diff_box of the car from its keypoints' seed (its middle) after 31 frames,
+// at a lag of 15 either way; depth: with the ring around it registered first.
+bool car_box(cv::Point2d drift, bool depth, cv::Rect2d& box, cv::Rect2d& car) {
     MovingObjectParams p;
-    p.diff_max_lag = 15;
+    p.diff_max_lag = p.parallax_diff_lag;
     const cv::Mat ground = texture({120, 90}, 7);
     FrameHistory h(ground.size());
     for (int k = 0; k <= 2 * p.diff_max_lag; ++k) h.push(frame(ground, k, drift, car), cv::Matx33d::eye(), true, p.diff_max_lag);
     const cv::Rect2d seed(car.x + 2, car.y + 1, 3, 2);
     double strength = 0.0;
-    return h.diff_box(p, seed, 0.5, {}, box, strength, align);
+    return h.diff_box(p, seed, 0.5, {}, depth, box, strength);
 }
 
 }  // namespace
@@ -60,11 +61,11 @@ bool car_box(cv::Point2d drift, int align, cv::Rect2d& box, cv::Rect2d& car) {
 // up to 3 px) brings the box back.
 TEST(FrameDifference, AligningTheRingAroundAnObjectRecoversItsBox) {
     cv::Rect2d box, car;
-    ASSERT_TRUE(car_box({0, 0}, 0, box, car));
+    ASSERT_TRUE(car_box({0, 0}, false, box, car));
     const double registered = box_iou(box, car);
-    const bool off_found = car_box({0.1, 0.07}, 0, box, car);
+    const bool off_found = car_box({0.1, 0.07}, false, box, car);
     const double off = off_found ? box_iou(box, car) : 0.0;
-    ASSERT_TRUE(car_box({0.1, 0.07}, 3, box, car));
+    ASSERT_TRUE(car_box({0.1, 0.07}, true, box, car));
     const double aligned = box_iou(box, car);
     std::printf("[ figures  ] car box IoU: registered %.2f; registration off by 0.12 px/frame: %.2f (%s), aligned %.2f\n",
                 registered, off, off_found ? "found" : "not found", aligned);

@@ -149,14 +149,17 @@ void FrameHistory::difference(const cv::Rect& window, int l1, int l2, cv::Mat& d
 }
 
 bool FrameHistory::diff_box(const MovingObjectParams& p, const cv::Rect2d& seed, double speed,
-                            const std::vector<cv::Rect2d>& others, cv::Rect2d& out, double& strength, int align) const {
+                            const std::vector<cv::Rect2d>& others, bool depth, cv::Rect2d& out, double& strength) const {
     const int avail = static_cast<int>(history_.size()) - 1;
     if (avail < 1) return false;
     const double side = std::max(seed.width, seed.height);
     // Objects are larger than the cluster of their keypoints: the lag moves
     // the object twice the seed's size (its ghosts then clear its current
-    // position), as far as diff_max_lag allows.
-    const int want = std::clamp(static_cast<int>(std::ceil((2.0 * side + 4.0) / std::max(speed, 0.05))), 2, p.diff_max_lag);
+    // position), as far as diff_max_lag allows. With depth, over long lags
+    // the ground's registration drifts locally and the structure nearby moves.
+    const int max_lag = depth ? std::min(p.diff_max_lag, p.parallax_diff_lag) : p.diff_max_lag;
+    const int align = depth ? p.parallax_align : 0;
+    const int want = std::clamp(static_cast<int>(std::ceil((2.0 * side + 4.0) / std::max(speed, 0.05))), 2, max_lag);
     const int l2 = std::min(2 * want, avail);
     const int l1 = std::max(1, std::min(want, l2 / 2));
     const double margin = std::max(8.0, side);

@@ -91,7 +91,7 @@ std::vector<uint8_t> MovingObjectDetector::candidates(const Correspondences& m, 
     return score_residuals(p_, size_, chains_, m, cur, registration, inliers).flag;
 }
 
-void MovingObjectDetector::search_tracks(const MovingObjectParams& p, int align, std::vector<ObjectDetection>& dets) const {
+void MovingObjectDetector::search_tracks(bool depth, std::vector<ObjectDetection>& dets) const {
     // The search keeps the other confirmed tracks (those not overlapping this
     // one by 30 %) out of the box: a person beside a vehicle is not the vehicle.
     const std::vector<TrackView> predicted = tracker_.tracks();
@@ -102,14 +102,14 @@ void MovingObjectDetector::search_tracks(const MovingObjectParams& p, int align,
         return o;
     };
     for (const TrackView& t : predicted) {
-        if (!t.confirmed || t.since_keypoints > p.search_frames) continue;
-        if (std::max(t.box.width, t.box.height) > p.refine_max_size) continue;
+        if (!t.confirmed || t.since_keypoints > p_.search_frames) continue;
+        if (std::max(t.box.width, t.box.height) > p_.refine_max_size) continue;
         bool fed = false;
         for (const auto& d : dets) fed = fed || box_iou(d.box, t.box) > 0.05 || overlap_by_spans(d.box, t.box) > 0.3;
         if (fed) continue;
         cv::Rect2d b;
         double strength = 0.0;
-        if (history_.diff_box(p, t.box, std::hypot(t.velocity.x, t.velocity.y), others_of(t), b, strength, align) &&
+        if (history_.diff_box(p_, t.box, std::hypot(t.velocity.x, t.velocity.y), others_of(t), depth, b, strength) &&
             strength > 1.2 && b.area() <= 4.0 * t.box.area() + 16.0 && 4.0 * b.area() + 16.0 >= t.box.area()) {
             ObjectDetection d;
             d.box = b;
@@ -209,16 +209,12 @@ FrameDetections MovingObjectDetector::process(int64_t index, const Correspondenc
     const ResidualScores sc = score_residuals(p_, size_, chains_, m, cur, A, inliers);
     out.candidate = sc.flag;
     out.thresholds = sc.thresholds;
-    // With depth the frame difference looks back less far (parallax_diff_lag).
-    const bool depth = shows_parallax(sc);
-    MovingObjectParams dp = p_;
-    if (depth) dp.diff_max_lag = std::min(p_.diff_max_lag, p_.parallax_diff_lag);
-    std::vector<ObjectDetection> dets = build_regions(dp, m, cur, sc, history_);
+    std::vector<ObjectDetection> dets = build_regions(p_, m, cur, sc, history_);
 
     // Tracking, with a frame-difference search around tracks nothing fed and
     // the scan for movers without keypoints.
     tracker_.predict(index, A, true);
-    if (p_.track_search) search_tracks(dp, depth ? p_.parallax_align : 0, dets);
+    if (p_.track_search) search_tracks(shows_parallax(sc), dets);
     if (p_.scan && p_.refine) scan_frame(m, sc, dets);
     tracker_.update(track_detections(dets));
     out.detections = std::move(dets);

@@ -106,16 +106,14 @@ std::vector<ObjectDetection> build_regions(const MovingObjectParams& p, const Co
         if (static_cast<int>(cl.size()) < p.min_points && !lone_ok) continue;
         dets.push_back(cluster_region(p, pts, cl));
     }
-    // Frame-difference refinement of small regions; with depth, each
-    // reference registered around the region first (parallax_align).
+    // Frame-difference refinement of small regions.
     const bool depth = shows_parallax(sc);
-    const int align = depth ? p.parallax_align : 0;
     if (p.refine)
         for (auto& d : dets) {
             if (std::max(d.box.width, d.box.height) > p.refine_max_size) continue;
             cv::Rect2d b;
             double strength = 0.0;
-            if (history.diff_box(p, d.box, std::hypot(d.velocity.x, d.velocity.y), {}, b, strength, align)) {
+            if (history.diff_box(p, d.box, std::hypot(d.velocity.x, d.velocity.y), {}, depth, b, strength)) {
                 d.box = b;
                 d.refined = true;
             }

@@ -32,11 +32,12 @@ public:
     // `speed` px/frame; false when nothing convincing. Pixels inside `others`
     // (other tracked objects) and outside the seed are not part of it: a
     // neighbour touching the object is not swallowed into its box.
-    // strength: the box's mean difference over the threshold. align > 0: each
-    // reference is first shifted by up to align px to register the ring
-    // around the seed (the surface the object is on, with its own parallax).
+    // strength: the box's mean difference over the threshold. depth: the frame
+    // shows parallax, so the lag is at most p.parallax_diff_lag and each
+    // reference is first shifted by up to p.parallax_align px to register the
+    // ring around the seed (the surface the object is on).
     bool diff_box(const MovingObjectParams& p, const cv::Rect2d& seed, double speed,
-                  const std::vector<cv::Rect2d>& others, cv::Rect2d& out, double& strength, int align = 0) const;
+                  const std::vector<cv::Rect2d>& others, bool depth, cv::Rect2d& out, double& strength) const;
     // Full-frame scan (MovingObjectParams::scan): blobs away from `taken` boxes.
     std::vector<ScanBlob> scan(const MovingObjectParams& p, const std::vector<cv::Rect2d>& taken) const;
 

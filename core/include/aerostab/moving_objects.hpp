@@ -205,8 +205,9 @@ public:
     }
 
 private:
-    // Frame-difference detections around the predicted tracks nothing fed.
-    void search_tracks(const MovingObjectParams& p, int align, std::vector<ObjectDetection>& dets) const;
+    // Frame-difference detections around the predicted tracks nothing fed
+    // (depth: the frame shows parallax, FrameHistory::diff_box).
+    void search_tracks(bool depth, std::vector<ObjectDetection>& dets) const;
     // The full-frame scan's blobs away from every region, track and parallax.
     void scan_frame(const Correspondences& m, const ResidualScores& sc, std::vector<ObjectDetection>& dets) const;
     // The chains of frame k's keypoints, for the next frame.
