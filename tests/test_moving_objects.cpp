@@ -793,6 +793,29 @@ TEST(CameraMotion, TrackingBesideDetectionChangesNothing) {
 #ifdef AEROSTAB_HAVE_EVAL
 namespace {
 
+// A MOTChallenge row (1-based pixels) of a box in 0-based edge pixels.
+aeroeval::MotRow mot_row(int frame, int id, const cv::Rect2d& b, double conf = 1.0) {
+    aeroeval::MotRow r;
+    r.frame = frame;
+    r.id = id;
+    r.box = cv::Rect2d(b.x + 1.0, b.y + 1.0, b.width, b.height);
+    r.conf = conf;
+    return r;
+}
+
+// The analyzer's remaining frames, then its reported tracks as MOT rows.
+std::vector<aeroeval::MotRow> reported_rows(Analyzer& a, int frames) {
+    FrameAnalysis fa;
+    while (a.next(fa, true)) {
+    }
+    std::vector<aeroeval::MotRow> rows;
+    const auto recs = a.finish_objects(frames);
+    for (size_t k = 0; k < recs.size(); ++k)
+        for (const auto& o : recs[k])
+            rows.push_back(mot_row(static_cast<int>(k) + 1, o.track_id, cv::Rect2d(o.x, o.y, o.w, o.h)));
+    return rows;
+}
+
 struct SynthCase {
     const char* scene;  // hover | static-movers
     int seed;
@@ -834,31 +857,13 @@ TEST_P(SynthScene, MeetsTheDetectionBar) {
     Analyzer a(ap, cfg.size);
     FrameAnalysis fa;
     for (int k = 0; k < cfg.frames; ++k) {
-        for (const aeroeval::ObjectBox& b : aeroeval::objectBoxes(layer->scene(), mc, path.truth[k], cfg.size, k)) {
-            if (b.parked) continue;
-            aeroeval::MotRow r;
-            r.frame = k + 1;
-            r.id = b.id;
-            r.box = cv::Rect2d(b.box.x + 1.0, b.box.y + 1.0, b.box.width, b.box.height);
-            r.conf = b.consider ? 1.0 : 0.0;
-            gt.push_back(r);
-        }
+        for (const aeroeval::ObjectBox& b : aeroeval::objectBoxes(layer->scene(), mc, path.truth[k], cfg.size, k))
+            if (!b.parked) gt.push_back(mot_row(k + 1, b.id, b.box, b.consider ? 1.0 : 0.0));
         a.push(aeroeval::renderFrame(renderer, cfg, path, k));
         while (a.next(fa, false)) {
         }
     }
-    while (a.next(fa, true)) {
-    }
-    std::vector<aeroeval::MotRow> tracks;
-    const auto recs = a.finish_objects(cfg.frames);
-    for (size_t k = 0; k < recs.size(); ++k)
-        for (const auto& o : recs[k]) {
-            aeroeval::MotRow r;
-            r.frame = static_cast<int>(k) + 1;
-            r.id = o.track_id;
-            r.box = cv::Rect2d(o.x + 1.0, o.y + 1.0, o.w, o.h);
-            tracks.push_back(r);
-        }
+    const std::vector<aeroeval::MotRow> tracks = reported_rows(a, cfg.frames);
     const aeroeval::DetectionSummary s = aeroeval::evaluateDetections(gt, tracks, cfg.frames, 0.2);
     std::printf("[ figures  ] synth %s%s seed %d (400x300, %d frames): DR %.3f FAR %.3f IDF1 %.3f MOTA %.3f  "
                 "TP %d FP %d FN %d, %d objects, %d id switches\n",
@@ -945,4 +950,68 @@ TEST_P(DepthScene, StaticStructureRaisesNoTracks) {
 
 INSTANTIATE_TEST_SUITE_P(Scenes, DepthScene, testing::Values(DepthCase{"forward", 1}, DepthCase{"orbit", 6}),
                          [](const testing::TestParamInfo<DepthCase>& i) { return std::string(i.param.scene); });
+
+// Motion only the frame difference sees, in a scene with depth: raised
+// structure moves against the ground around it (parallax), so its difference
+// looks like a mover's. With the defaults the full-frame scan does not run in
+// a frame that shows parallax and the track search carries a track at most
+// parallax_search_frames after its last keypoint support; the rule it
+// replaced (the scan everywhere, the search for search_frames) is run beside
+// it on the same orbit with its movers, against the ground truth.
+TEST(DepthScene, FrameDifferenceAloneDoesNotCarryStructure) {
+    aeroeval::Scene3DConfig cfg = aeroeval::scene3DPreset("orbit");
+    cfg.size = {400, 300};
+    cfg.frames = 100;
+    const cv::Mat still = cv::imread(kSamples + "/aero1.jpg");
+    ASSERT_FALSE(still.empty());
+    const aeroeval::World3D world(still, cfg);
+    std::vector<cv::Mat> frames;
+    std::vector<aeroeval::MotRow> gt, structure;
+    for (int k = 0; k < cfg.frames; ++k) {
+        aeroeval::Frame3D f = world.render(k);
+        for (const aeroeval::ObjectBox& b : f.objects)
+            if (!b.parked) gt.push_back(mot_row(k + 1, b.id, b.box, b.consider ? 1.0 : 0.0));
+        for (const aeroeval::StructureBox& b : f.structures) structure.push_back(mot_row(k + 1, b.id, b.box));
+        frames.push_back(f.bgr);
+    }
+    struct Result {
+        aeroeval::DetectionSummary d;
+        aeroeval::FalseTrackSummary f;
+    };
+    auto run = [&](bool old_rule) {
+        AnalysisParams ap;
+        ap.threads = 2;
+        ap.detect_objects = true;
+        if (old_rule) {
+            ap.objects.parallax_scan = true;
+            ap.objects.parallax_search_frames = ap.objects.search_frames;
+        }
+        Analyzer a(ap, frames.front().size());
+        FrameAnalysis fa;
+        for (const cv::Mat& f : frames) {
+            a.push(f);
+            while (a.next(fa, false)) {
+            }
+        }
+        const std::vector<aeroeval::MotRow> tracks = reported_rows(a, cfg.frames);
+        return Result{aeroeval::evaluateDetections(gt, tracks, cfg.frames, 0.2),
+                      aeroeval::countFalseTracks(gt, tracks, &structure, cfg.frames, 0.2)};
+    };
+    const Result now = run(false), before = run(true);
+    auto print = [&](const char* name, const Result& r) {
+        std::printf("[ figures  ] orbit 400x300, %d frames, %s: DR %.3f FAR %.3f IDF1 %.3f, %d false tracks (%d on "
+                    "structure)\n",
+                    cfg.frames, name, r.d.dr, r.d.far, r.d.idf1, r.f.false_tracks, r.f.false_on_structure);
+    };
+    print("defaults", now);
+    print("scan and 60-frame search", before);
+    // Measured: defaults DR 0.509 FAR 0.331, 2 false tracks (1 on structure); the
+    // rule before DR 0.528 FAR 0.933, 103 (69) (uncompressed frames: their
+    // noise makes many more scan blobs than the H.264 clips of
+    // scripts/detection_eval.sh).
+    EXPECT_LE(now.f.false_on_structure, 3);
+    EXPECT_GE(before.f.false_on_structure, 10 * std::max(now.f.false_on_structure, 1));
+    EXPECT_LE(now.d.far, 0.45);
+    EXPECT_GT(now.d.dr, before.d.dr - 0.05);
+}
 #endif  // AEROSTAB_HAVE_EVAL

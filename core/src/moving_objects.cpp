@@ -22,8 +22,9 @@ void validate(const MovingObjectParams& p) {
     if (p.chain_frames < 1 || p.chain_frames > 64) throw std::invalid_argument("chain_frames must be 1..64");
     if (p.diff_max_lag < 1 || p.diff_max_lag > 200) throw std::invalid_argument("diff_max_lag must be 1..200");
     if (p.scan_lag < 1 || p.scan_lag > p.diff_max_lag) throw std::invalid_argument("scan_lag must be 1..diff_max_lag");
-    if (p.parallax_diff_lag < 1 || p.parallax_align < 0 || p.parallax_align > 16)
-        throw std::invalid_argument("parallax_diff_lag must be at least 1 and parallax_align 0..16");
+    if (p.parallax_diff_lag < 1 || p.parallax_align < 0 || p.parallax_align > 16 || p.parallax_search_frames < 0)
+        throw std::invalid_argument(
+            "parallax_diff_lag must be at least 1, parallax_align 0..16 and parallax_search_frames at least 0");
     if (!(p.robust_k > 0) || !(p.cluster.radius > 0) || p.min_points < 1 || p.tracker.confirm_hits < 1 ||
         p.tracker.max_misses < 0 || !(p.tracker.gate_chi2 > 0))
         throw std::invalid_argument("moving-object parameters out of range");
@@ -101,8 +102,9 @@ void MovingObjectDetector::search_tracks(bool depth, std::vector<ObjectDetection
             if (t.confirmed && t.key != self.key && overlap_by_spans(t.box, self.box) <= 0.3) o.push_back(t.box);
         return o;
     };
+    const int frames = depth ? std::min(p_.search_frames, p_.parallax_search_frames) : p_.search_frames;
     for (const TrackView& t : predicted) {
-        if (!t.confirmed || t.since_keypoints > p_.search_frames) continue;
+        if (!t.confirmed || t.since_keypoints > frames) continue;
         if (std::max(t.box.width, t.box.height) > p_.refine_max_size) continue;
         bool fed = false;
         for (const auto& d : dets) fed = fed || box_iou(d.box, t.box) > 0.05 || overlap_by_spans(d.box, t.box) > 0.3;
@@ -120,8 +122,7 @@ void MovingObjectDetector::search_tracks(bool depth, std::vector<ObjectDetection
     }
 }
 
-void MovingObjectDetector::scan_frame(const Correspondences& m, const ResidualScores& sc,
-                                      std::vector<ObjectDetection>& dets) const {
+void MovingObjectDetector::scan_frame(std::vector<ObjectDetection>& dets) const {
     std::vector<cv::Rect2d> taken;
     for (const auto& d : dets) taken.push_back(d.box);
     // Tracks fed by keypoints and tracks larger than a scan blob: their
@@ -131,13 +132,6 @@ void MovingObjectDetector::scan_frame(const Correspondences& m, const ResidualSc
         if (t.since_keypoints <= 2 || std::max(t.box.width, t.box.height) > p_.scan_max_side) {
             const cv::Point2d back = t.velocity * (-2.0 * p_.scan_lag);
             taken.push_back(unite(t.box, cv::Rect2d(t.box.x + back.x, t.box.y + back.y, t.box.width, t.box.height)));
-        }
-    // Static structure whose parallax shows in the scan's frame difference.
-    const double reach = 2.0 * p_.scan_lag;
-    for (size_t i = 0; i < m.cur.size(); ++i)
-        if (!sc.flag[i] && sc.along_rate[i] * reach > p_.scan_parallax) {
-            const double h = std::max(4.0, 0.5 * sc.along_rate[i] * reach);
-            taken.emplace_back(m.cur[i].x + 0.5 - h, m.cur[i].y + 0.5 - h, 2 * h, 2 * h);
         }
     for (const ScanBlob& blob : history_.scan(p_, taken)) {
         ObjectDetection o;
@@ -214,8 +208,9 @@ FrameDetections MovingObjectDetector::process(int64_t index, const Correspondenc
     // Tracking, with a frame-difference search around tracks nothing fed and
     // the scan for movers without keypoints.
     tracker_.predict(index, A, true);
-    if (p_.track_search) search_tracks(shows_parallax(sc), dets);
-    if (p_.scan && p_.refine) scan_frame(m, sc, dets);
+    const bool depth = shows_parallax(sc);
+    if (p_.track_search) search_tracks(depth, dets);
+    if (p_.scan && p_.refine && (!depth || p_.parallax_scan)) scan_frame(dets);
     tracker_.update(track_detections(dets));
     out.detections = std::move(dets);
     out.tracks = tracker_.tracks();

@@ -181,7 +181,7 @@ std::vector<Entry> object_entries() {
         B("detect_search", kObjects, AT(bool, analysis.objects.track_search),
           "search the frame difference around confirmed tracks that got no keypoint region"),
         I("detect_search_frames", kObjects, AT(int, analysis.objects.search_frames), 0, 100000,
-          "... for at most this many frames without keypoint support"),
+          "... for at most this many frames without keypoint support (at most 10 in a frame that shows parallax)"),
         B("detect_scan", kObjects, AT(bool, analysis.objects.scan),
           "full-frame frame-difference scan for small movers without moving keypoints"),
         I("detect_scan_lag", kObjects, AT(int, analysis.objects.scan_lag), 1, 200,
@@ -191,8 +191,6 @@ std::vector<Entry> object_entries() {
         B("detect_parallax", kObjects, AT(bool, analysis.objects.parallax),
           "static-world test: where the scene shows parallax (a common epipole), only motion across the epipolar "
           "lines makes a keypoint moving (buildings, trees and poles move along them)"),
-        D("detect_scan_parallax", kObjects, AT(double, analysis.objects.scan_parallax), 0, 1000,
-          "scan: no blobs near static keypoints whose parallax over 2 x detect_scan_lag frames exceeds this (px)"),
         D("detect_fragment_gap", kObjects, AT(double, analysis.objects.fragment_gap_ratio), 0, 100,
           "regions moving closely alike merge across up to this x the larger one's side (fragments of a large "
           "object)"),

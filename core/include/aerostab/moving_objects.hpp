@@ -138,12 +138,9 @@ struct MovingObjectParams {
     double min_background_share = 0.3;
     // Static-world test (parallax.hpp): where a common epipole explains the
     // background's residuals, a keypoint is a candidate only for the part of
-    // its residual across its epipolar line; and the scan leaves out blobs
-    // near keypoints whose parallax over 2 x scan_lag frames exceeds
-    // scan_parallax (px), where the frame difference shows structure.
+    // its residual across its epipolar line.
     bool parallax = true;
     EpipoleParams epipole;
-    double scan_parallax = 1.0;
     double parallax_sign_share = 0.9;  // one sign of the background's parallax this common makes the other motion
     int parallax_min_chain = 4;  // frames a keypoint is followed before it can be moving, with depth
     // The frame difference (refinement, track search) in a frame that shows
@@ -153,6 +150,14 @@ struct MovingObjectParams {
     // object (a road, a roof) by a shift of up to parallax_align px.
     int parallax_diff_lag = 15;
     int parallax_align = 3;
+    // Motion that only the frame difference sees, in a frame that shows
+    // parallax: raised structure moves against the ground around it, so its
+    // difference looks like a mover's. The full-frame scan does not run there
+    // (parallax_scan), and the search carries a track at most
+    // parallax_search_frames frames after its last keypoint support
+    // (docs/moving_objects.md, "Motion only the frame difference sees, with depth").
+    bool parallax_scan = false;
+    int parallax_search_frames = 10;
     TrackerParams tracker;
 };
 
@@ -206,10 +211,11 @@ public:
 
 private:
     // Frame-difference detections around the predicted tracks nothing fed
-    // (depth: the frame shows parallax, FrameHistory::diff_box).
+    // (depth: the frame shows parallax, FrameHistory::diff_box and
+    // parallax_search_frames).
     void search_tracks(bool depth, std::vector<ObjectDetection>& dets) const;
-    // The full-frame scan's blobs away from every region, track and parallax.
-    void scan_frame(const Correspondences& m, const ResidualScores& sc, std::vector<ObjectDetection>& dets) const;
+    // The full-frame scan's blobs away from every region and track.
+    void scan_frame(std::vector<ObjectDetection>& dets) const;
     // The chains of frame k's keypoints, for the next frame.
     std::vector<KeypointChain> next_chains(const Correspondences& m, const Features& cur, const cv::Matx33d& A,
                                            const std::vector<uint8_t>& moving) const;
