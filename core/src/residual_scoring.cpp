@@ -152,7 +152,6 @@ bool static_world_test(const Scoring& c, ResidualScores& s, std::vector<double>&
             double t = std::max(0.0, sp.across - p.epipole.angle_tolerance * std::fabs(sp.along));
             if (sign != 0 && sign * sp.along < 0) t = std::max(t, std::hypot(sp.along, sp.across));
             test[i * nw + w] = t;
-            s.along_rate[i] = std::max(s.along_rate[i], std::fabs(sp.along) / windows[w]);
         }
     }
     return any_ok;
@@ -300,7 +299,6 @@ ResidualScores score_residuals(const MovingObjectParams& p, cv::Size analysis_si
     s.velocity_sigma.assign(n, 0.0);
     s.thresholds.assign(nw, 0.0);
     s.parallax.assign(nw, 0);
-    s.along_rate.assign(n, 0.0);
     // What the test measures: the whole residual, or (parallax.hpp) where a
     // common epipole explains the residuals of the scene, only their part
     // across the epipolar lines: structure above the ground moves along them.

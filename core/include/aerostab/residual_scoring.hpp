@@ -34,7 +34,6 @@ struct ResidualScores {
     // points of that part of the frame leave larger residuals (0 = the window's)
     std::vector<double> cell_thresholds;
     std::vector<uint8_t> parallax;   // per window: the static-world test ran on the across part
-    std::vector<double> along_rate;  // per match: parallax along its epipolar line, px/frame
 };
 
 // Whether some window of the frame showed parallax (the static-world test ran on it).
