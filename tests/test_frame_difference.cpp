@@ -74,3 +74,58 @@ TEST(FrameDifference, AligningTheRingAroundAnObjectRecoversItsBox) {
     EXPECT_LT(off, 0.5);
     EXPECT_GE(aligned, 0.7);
 }
+
+namespace {
+
+// 17 frames of a ground that drifts against the registration by `drift` px a
+// frame (as over an orbit), with a 12 x 12 px patch of its own texture on it
+// that moves `step` px a frame on top of that; the patch's verdict at the end
+// for an epipole straight above it (its epipolar line is vertical).
+PatchMotion patch_verdict(cv::Point2d step, cv::Point2d drift, bool textured = true) {
+    MovingObjectParams p;
+    const cv::Mat ground = textured ? texture({160, 120}, 3) : cv::Mat(120, 160, CV_32F, cv::Scalar(128));
+    const cv::Mat roof = textured ? texture({12, 12}, 11) : cv::Mat(12, 12, CV_32F, cv::Scalar(128));
+    FrameHistory h(ground.size());
+    cv::Rect box;
+    for (int k = 0; k <= 16; ++k) {
+        cv::Mat f;
+        cv::warpAffine(ground, f, cv::Matx23d(1, 0, drift.x * k, 0, 1, drift.y * k), ground.size(), cv::INTER_LINEAR,
+                       cv::BORDER_REFLECT);
+        box = cv::Rect(static_cast<int>(std::lround(74 + (step.x + drift.x) * k)),
+                       static_cast<int>(std::lround(52 + (step.y + drift.y) * k)), 12, 12);
+        roof.copyTo(f(box));
+        cv::Mat g;
+        f.convertTo(g, CV_8U);
+        h.push(g, cv::Matx33d::eye(), true, p.diff_max_lag);
+    }
+    EpipoleFit fit;
+    fit.ok = true;
+    fit.e = cv::Vec3d(80, -400, 1);
+    return h.patch_motion(p, fit, 0, box, std::hypot(step.x, step.y));
+}
+
+const char* name(PatchMotion m) {
+    return m == PatchMotion::parallax ? "parallax" : m == PatchMotion::motion ? "motion" : "unknown";
+}
+
+}  // namespace
+
+// The patch test of the track search with depth: a roof moves against the
+// ground along its epipolar line (towards or away from the epipole), a car
+// may move any way. A patch that moved 1 px a frame along the line is
+// parallax, across it motion, also when the whole ground drifts against the
+// registration by 0.5 px a frame (the displacement is taken against the
+// surroundings'); a patch with no texture gives no verdict.
+TEST(FrameDifference, PatchMovingAlongItsEpipolarLineIsParallaxAcrossItMotion) {
+    const cv::Point2d still(0, 0), drift(0.5, 0);
+    const PatchMotion along = patch_verdict({0, -1}, still), across = patch_verdict({1, 0}, still);
+    const PatchMotion along_drift = patch_verdict({0, 1}, drift), across_drift = patch_verdict({-1, 0}, drift);
+    const PatchMotion plain = patch_verdict({1, 0}, still, false);
+    std::printf("[ figures  ] along %s, across %s; ground drifting: along %s, across %s; no texture: %s\n", name(along),
+                name(across), name(along_drift), name(across_drift), name(plain));
+    EXPECT_EQ(along, PatchMotion::parallax);
+    EXPECT_EQ(across, PatchMotion::motion);
+    EXPECT_EQ(along_drift, PatchMotion::parallax);
+    EXPECT_EQ(across_drift, PatchMotion::motion);
+    EXPECT_EQ(plain, PatchMotion::unknown);
+}

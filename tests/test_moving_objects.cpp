@@ -1005,13 +1005,17 @@ TEST(DepthScene, FrameDifferenceAloneDoesNotCarryStructure) {
     };
     print("defaults", now);
     print("scan and 60-frame search", before);
-    // Measured: defaults DR 0.509 FAR 0.331, 2 false tracks (1 on structure); the
-    // rule before DR 0.528 FAR 0.933, 103 (69) (uncompressed frames: their
+    // Measured: defaults DR 0.447 FAR 0.420, 4 false tracks (1 on structure); the
+    // rule before DR 0.496 FAR 0.933, 97 (71) (uncompressed frames: their
     // noise makes many more scan blobs than the H.264 clips of
-    // scripts/detection_eval.sh).
+    // scripts/detection_eval.sh). Before the search's patch test (which both
+    // runs have): 0.509 / 0.331, 2 (1), and 0.528 / 0.933, 103 (69); on this
+    // one clip the test costs DR, on the 18 depth clips of
+    // docs/moving_objects.md it costs 0.013-0.015 and takes a third of the
+    // false tracks on structure.
     EXPECT_LE(now.f.false_on_structure, 3);
     EXPECT_GE(before.f.false_on_structure, 10 * std::max(now.f.false_on_structure, 1));
-    EXPECT_LE(now.d.far, 0.45);
-    EXPECT_GT(now.d.dr, before.d.dr - 0.05);
+    EXPECT_LE(now.d.far, 0.5);
+    EXPECT_GT(now.d.dr, before.d.dr - 0.08);
 }
 #endif  // AEROSTAB_HAVE_EVAL

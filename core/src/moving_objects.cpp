@@ -25,6 +25,8 @@ void validate(const MovingObjectParams& p) {
     if (p.parallax_diff_lag < 1 || p.parallax_align < 0 || p.parallax_align > 16 || p.parallax_search_frames < 0)
         throw std::invalid_argument(
             "parallax_diff_lag must be at least 1, parallax_align 0..16 and parallax_search_frames at least 0");
+    if (p.patch_after_frames < 0 || p.patch_max_radius < 4 || p.patch_max_radius > 64)
+        throw std::invalid_argument("patch_after_frames must be at least 0 and patch_max_radius 4..64");
     if (!(p.robust_k > 0) || !(p.cluster.radius > 0) || p.min_points < 1 || p.tracker.confirm_hits < 1 ||
         p.tracker.max_misses < 0 || !(p.tracker.gate_chi2 > 0))
         throw std::invalid_argument("moving-object parameters out of range");
@@ -92,7 +94,8 @@ std::vector<uint8_t> MovingObjectDetector::candidates(const Correspondences& m, 
     return score_residuals(p_, size_, chains_, m, cur, registration, inliers).flag;
 }
 
-void MovingObjectDetector::search_tracks(bool depth, std::vector<ObjectDetection>& dets) const {
+void MovingObjectDetector::search_tracks(const ResidualScores& sc, std::vector<ObjectDetection>& dets) const {
+    const bool depth = shows_parallax(sc);
     // The search keeps the other confirmed tracks (those not overlapping this
     // one by 30 %) out of the box: a person beside a vehicle is not the vehicle.
     const std::vector<TrackView> predicted = tracker_.tracks();
@@ -113,6 +116,14 @@ void MovingObjectDetector::search_tracks(bool depth, std::vector<ObjectDetection
         double strength = 0.0;
         if (history_.diff_box(p_, t.box, std::hypot(t.velocity.x, t.velocity.y), others_of(t), depth, b, strength) &&
             strength > 1.2 && b.area() <= 4.0 * t.box.area() + 16.0 && 4.0 * b.area() + 16.0 >= t.box.area()) {
+            // With depth, raised structure leaves a frame difference too: a
+            // track that keypoints no longer feed is not carried onto a
+            // patch that moved as structure does (docs/moving_objects.md,
+            // "The patch's own motion, with depth").
+            if (depth && t.since_keypoints > p_.patch_after_frames &&
+                history_.patch_motion(p_, sc.epipole, sc.parallax_sign, b, std::hypot(t.velocity.x, t.velocity.y)) ==
+                    PatchMotion::parallax)
+                continue;
             ObjectDetection d;
             d.box = b;
             d.refined = true;
@@ -209,7 +220,7 @@ FrameDetections MovingObjectDetector::process(int64_t index, const Correspondenc
     // the scan for movers without keypoints.
     tracker_.predict(index, A, true);
     const bool depth = shows_parallax(sc);
-    if (p_.track_search) search_tracks(depth, dets);
+    if (p_.track_search) search_tracks(sc, dets);
     if (p_.scan && p_.refine && (!depth || p_.parallax_scan)) scan_frame(dets);
     tracker_.update(track_detections(dets));
     out.detections = std::move(dets);

@@ -240,4 +240,22 @@ EpipoleFit fit_epipole(const std::vector<cv::Point2d>& warped, const std::vector
     return fit;
 }
 
+PatchMotion classify_patch_motion(const EpipoleFit& f, int sign, cv::Point2d at, const cv::Mat& costs, int radius,
+                                  const EpipoleParams& p, cv::Point2d ring_shift) {
+    if (costs.type() != CV_32F || costs.rows != 2 * radius + 1 || costs.cols != 2 * radius + 1) return PatchMotion::unknown;
+    double best = INFINITY, line = INFINITY, worst = 0.0;
+    for (int y = 0; y < costs.rows; ++y)
+        for (int x = 0; x < costs.cols; ++x) {
+            const double c = costs.at<float>(y, x);
+            best = std::min(best, c), worst = std::max(worst, c);
+            const cv::Point2d u = cv::Point2d(x - radius, y - radius) - ring_shift;
+            const ParallaxSplit s = split_residual(f.e, at - u, at);
+            const bool on_line = s.across <= p.patch_tolerance + p.angle_tolerance * std::fabs(s.along) &&
+                                 (sign == 0 || sign * s.along >= -p.patch_tolerance);
+            if (on_line) line = std::min(line, c);
+        }
+    if (!(worst - best > 2.0 * p.patch_cost_floor)) return PatchMotion::unknown;  // no texture to tell by
+    return line <= p.patch_cost_ratio * best + p.patch_cost_floor ? PatchMotion::parallax : PatchMotion::motion;
+}
+
 }  // namespace aerostab

@@ -145,6 +145,7 @@ bool static_world_test(const Scoring& c, ResidualScores& s, std::vector<double>&
                                 : below >= p.parallax_sign_share * (above + below) ? -1
                                                                                       : 0)
                              : 0;
+        if (!s.epipole.ok) s.epipole = *f, s.parallax_sign = sign;  // the longest window comes first
         for (size_t i = 0; i < n; ++i) {
             if (std::isnan(e[i * nw + w].x)) continue;
             const ParallaxSplit& sp = split[i];

@@ -158,6 +158,11 @@ struct MovingObjectParams {
     // (docs/moving_objects.md, "Motion only the frame difference sees, with depth").
     bool parallax_scan = false;
     int parallax_search_frames = 10;
+    // The search's patch test (depth only): after this many frames without
+    // keypoints a track is not carried onto a patch that moved as raised
+    // structure does; the test looks at most patch_max_radius px.
+    int patch_after_frames = 3;
+    int patch_max_radius = 16;
     TrackerParams tracker;
 };
 
@@ -211,9 +216,9 @@ public:
 
 private:
     // Frame-difference detections around the predicted tracks nothing fed
-    // (depth: the frame shows parallax, FrameHistory::diff_box and
-    // parallax_search_frames).
-    void search_tracks(bool depth, std::vector<ObjectDetection>& dets) const;
+    // (depth: the frame shows parallax, FrameHistory::diff_box,
+    // parallax_search_frames and the patch test, patch_after_frames).
+    void search_tracks(const ResidualScores& sc, std::vector<ObjectDetection>& dets) const;
     // The full-frame scan's blobs away from every region and track.
     void scan_frame(std::vector<ObjectDetection>& dets) const;
     // The chains of frame k's keypoints, for the next frame.

@@ -73,6 +73,14 @@ struct EpipoleParams {
     // pixel but leave a longer tail than the epipole's test, which the
     // ordinary floor (0.8) lets through (docs/moving_objects.md, "Parallax").
     double fundamental_min_test = 1.5;
+    // classify_patch_motion: a displacement is one a static point could have
+    // within patch_tolerance px + angle_tolerance x |along| of its epipolar
+    // line; it explains the patch when its cost is within patch_cost_ratio x
+    // the best displacement's + patch_cost_floor (grey levels squared: the
+    // noise of a match).
+    double patch_tolerance = 1.0;
+    double patch_cost_ratio = 1.25;
+    double patch_cost_floor = 4.0;
 };
 
 // warped[i] = H p_i, cur[i] = p'_i; `use` selects the points to fit from
@@ -97,5 +105,19 @@ struct ParallaxSplit {
 ParallaxSplit split_residual(const cv::Vec3d& e, cv::Point2d warped, cv::Point2d cur);
 // The same against a fit: its epipole, or (general) its fundamental matrix.
 ParallaxSplit split_residual(const EpipoleFit& f, cv::Point2d warped, cv::Point2d cur);
+
+// How a patch of the current frame moved against the ground's registration
+// (costs: FrameHistory::shift_costs, around `at`): `parallax` when a
+// displacement a static point there could have (along its epipolar line
+// through f.e, and with sign != 0 on the side of the background's parallax,
+// +1 towards the epipole) explains it about as well as the best displacement
+// does; `motion` when only one across the line does (each displacement taken
+// less `ring_shift`, the surroundings' own); `unknown` when the
+// patch has too little texture for its displacement to tell. The frame
+// difference alone cannot tell raised structure from a mover: this can, for
+// all but the movers that travel along their epipolar line.
+enum class PatchMotion { parallax, motion, unknown };
+PatchMotion classify_patch_motion(const EpipoleFit& f, int sign, cv::Point2d at, const cv::Mat& costs, int radius,
+                                  const EpipoleParams& p, cv::Point2d ring_shift = {0, 0});
 
 }  // namespace aerostab

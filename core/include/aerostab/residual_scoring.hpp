@@ -12,6 +12,7 @@
 
 #include "aerostab/feature_detector.hpp"
 #include "aerostab/matcher.hpp"
+#include "aerostab/parallax.hpp"
 
 namespace aerostab {
 
@@ -34,6 +35,12 @@ struct ResidualScores {
     // points of that part of the frame leave larger residuals (0 = the window's)
     std::vector<double> cell_thresholds;
     std::vector<uint8_t> parallax;   // per window: the static-world test ran on the across part
+    // The fit of the longest window that shows parallax (its epipole is where
+    // the epipolar lines of the current frame meet, whatever the lag), and
+    // the sign of the background's parallax along it (+1 towards the epipole,
+    // -1 away, 0 unknown); epipole.ok false in a frame without parallax.
+    EpipoleFit epipole;
+    int parallax_sign = 0;
 };
 
 // Whether some window of the frame showed parallax (the static-world test ran on it).
