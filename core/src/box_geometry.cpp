@@ -37,6 +37,11 @@ bool inside(const cv::Rect2d& b, cv::Point2d p) {
     return p.x >= b.x && p.x <= b.x + b.width && p.y >= b.y && p.y <= b.y + b.height;
 }
 
+cv::Rect enclosing_pixels(const cv::Rect2d& b) {
+    const int x0 = static_cast<int>(std::floor(b.x)), y0 = static_cast<int>(std::floor(b.y));
+    return {x0, y0, static_cast<int>(std::ceil(b.x + b.width)) - x0, static_cast<int>(std::ceil(b.y + b.height)) - y0};
+}
+
 cv::Rect centres_inside(const cv::Rect2d& b, const cv::Rect& window) {
     const int x0 = static_cast<int>(std::ceil(b.x - 0.5)), x1 = static_cast<int>(std::floor(b.x + b.width - 0.5));
     const int y0 = static_cast<int>(std::ceil(b.y - 0.5)), y1 = static_cast<int>(std::floor(b.y + b.height - 0.5));

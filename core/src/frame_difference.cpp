@@ -164,10 +164,7 @@ bool FrameHistory::diff_box(const MovingObjectParams& p, const cv::Rect2d& seed,
     const int l1 = std::max(1, std::min(want, l2 / 2));
     const double margin = std::max(8.0, side);
     const cv::Rect2d wd = grow(seed, margin) & cv::Rect2d(0, 0, size_.width, size_.height);
-    const cv::Rect win(static_cast<int>(std::floor(wd.x)), static_cast<int>(std::floor(wd.y)),
-                       static_cast<int>(std::ceil(wd.x + wd.width)) - static_cast<int>(std::floor(wd.x)),
-                       static_cast<int>(std::ceil(wd.y + wd.height)) - static_cast<int>(std::floor(wd.y)));
-    const cv::Rect clipped = win & cv::Rect(0, 0, size_.width, size_.height);
+    const cv::Rect clipped = enclosing_pixels(wd) & cv::Rect(0, 0, size_.width, size_.height);
     if (clipped.width < 6 || clipped.height < 6) return false;
 
     cv::Mat d, valid;
@@ -231,45 +228,50 @@ void FrameHistory::warp_reference(int l, const cv::Rect& clipped, cv::Mat& ref, 
     }
 }
 
-bool FrameHistory::shift_costs(const cv::Rect2d& box, int lag, int radius, cv::Mat& costs) const {
-    if (lag < 1 || lag >= static_cast<int>(history_.size()) || radius < 1) return false;
-    const cv::Rect2d g = grow(box, 2.0);
-    const cv::Rect t(static_cast<int>(std::floor(g.x)), static_cast<int>(std::floor(g.y)),
-                     static_cast<int>(std::ceil(g.x + g.width)) - static_cast<int>(std::floor(g.x)),
-                     static_cast<int>(std::ceil(g.y + g.height)) - static_cast<int>(std::floor(g.y)));
-    const cv::Rect frame(0, 0, size_.width, size_.height);
-    if ((t & frame) != t || t.width < 3 || t.height < 3) return false;
-    const cv::Rect search(t.x - radius, t.y - radius, t.width + 2 * radius, t.height + 2 * radius);
-    cv::Mat ref, valid;
-    warp_reference(lag, search, ref, valid);
-    if (cv::countNonZero(valid) < static_cast<int>(valid.total())) return false;
-    cv::Mat r;
-    cv::matchTemplate(ref, history_[0].gray(t), r, cv::TM_SQDIFF);
+namespace {
+
+// The mean squared difference between `gray` over `t` and `ref` (which
+// covers the frame's `origin`-based window around t) at every displacement
+// up to `radius` px: costs.at<float>(radius + u.y, radius + u.x) compares
+// I_k(x) with I_ref(x - u).
+cv::Mat shift_costs(const cv::Mat& ref, cv::Point origin, const cv::Mat& gray, const cv::Rect& t, int radius) {
+    const cv::Rect search(t.x - radius - origin.x, t.y - radius - origin.y, t.width + 2 * radius,
+                          t.height + 2 * radius);
+    cv::Mat r, costs;
+    cv::matchTemplate(ref(search), gray(t), r, cv::TM_SQDIFF);
     // r(y, x): the template at (x - radius, y - radius) of the reference, i.e. u = (radius - x, radius - y).
     cv::flip(r, costs, -1);
     costs *= 1.0 / t.area();
-    return true;
+    return costs;
 }
+
+}  // namespace
 
 PatchMotion FrameHistory::patch_motion(const MovingObjectParams& p, const EpipoleFit& fit, int sign,
                                        const cv::Rect2d& box, double speed) const {
     if (!fit.ok) return PatchMotion::unknown;
     const int lag = std::min(p.chain_frames, static_cast<int>(history_.size()) - 1);
+    if (lag < 1) return PatchMotion::unknown;
     const int radius = std::clamp(static_cast<int>(std::ceil(1.5 * speed * lag + 3.0)), 4, p.patch_max_radius);
-    cv::Mat costs;
-    if (!shift_costs(box, lag, radius, costs)) return PatchMotion::unknown;
-    const cv::Point2d at(box.x + 0.5 * box.width, box.y + 0.5 * box.height);
-    // The displacement is taken against the surroundings' own (the box grown
-    // by half its size, at least 8 px): where the registration drifts (an
-    // orbit) the ground beside the patch is off by as much, and only the
-    // rest is the patch's parallax or motion.
-    cv::Mat around;
-    const double m = std::max(8.0, 0.5 * std::max(box.width, box.height));
-    if (!shift_costs(grow(box, m), lag, radius, around)) return PatchMotion::unknown;
+    // The patch is the box grown by 2 px. Its displacement is taken against
+    // the surroundings' own (the box grown by half its size, at least 8 px):
+    // where the registration drifts (an orbit) the ground beside the patch is
+    // off by as much, and only the rest is the patch's parallax or motion.
+    const cv::Rect patch = enclosing_pixels(grow(box, 2.0));
+    const cv::Rect around = enclosing_pixels(grow(grow(box, std::max(8.0, 0.5 * std::max(box.width, box.height))), 2.0));
+    const cv::Rect search(around.x - radius, around.y - radius, around.width + 2 * radius, around.height + 2 * radius);
+    if ((around & cv::Rect(0, 0, size_.width, size_.height)) != around || patch.width < 3 || patch.height < 3)
+        return PatchMotion::unknown;  // the frame's edge
+    cv::Mat ref, valid;
+    warp_reference(lag, search, ref, valid);  // once: the patch's search lies inside the surroundings'
+    if (cv::countNonZero(valid) < static_cast<int>(valid.total())) return PatchMotion::unknown;  // nor the reference's
+    const cv::Mat& gray = history_[0].gray;
     cv::Point low;
-    cv::minMaxLoc(around, nullptr, nullptr, &low, nullptr);
+    cv::minMaxLoc(shift_costs(ref, search.tl(), gray, around, radius), nullptr, nullptr, &low, nullptr);
     const cv::Point2d ring_shift(low.x - radius, low.y - radius);
-    return classify_patch_motion(fit, sign, at, costs, radius, p.epipole, ring_shift);
+    const cv::Point2d at(box.x + 0.5 * box.width, box.y + 0.5 * box.height);
+    return classify_patch_motion(fit, sign, at, shift_costs(ref, search.tl(), gray, patch, radius), radius, p.epipole,
+                                 ring_shift);
 }
 
 std::vector<ScanBlob> FrameHistory::scan(const MovingObjectParams& p, const std::vector<cv::Rect2d>& taken) const {

@@ -33,6 +33,9 @@ bool inside(const cv::Rect2d& b, cv::Point2d p);
 // (as inside() decides: edges included).
 cv::Rect centres_inside(const cv::Rect2d& b, const cv::Rect& window);
 
+// The pixels b touches (its edges rounded outwards).
+cv::Rect enclosing_pixels(const cv::Rect2d& b);
+
 // Analysis-pixel box -> frame-pixel box.
 inline cv::Rect2d scale_box(const cv::Rect2d& b, double fx, double fy) {
     return {b.x * fx, b.y * fy, b.width * fx, b.height * fy};

@@ -40,14 +40,6 @@ public:
     // ring around the seed (the surface the object is on).
     bool diff_box(const MovingObjectParams& p, const cv::Rect2d& seed, double speed,
                   const std::vector<cv::Rect2d>& others, bool depth, cv::Rect2d& out, double& strength) const;
-    // How the picture inside `box` moved over the last `lag` frames against
-    // the registration: the mean squared difference between the current
-    // frame's pixels there (grown by 2 px) and the reference, at every
-    // displacement u up to `radius` px (costs.at<float>(radius + u.y,
-    // radius + u.x) compares I_k(x) with the warped I_{k-lag}(x - u)). False
-    // when the reference does not cover the search (the frame's edge, too
-    // few frames).
-    bool shift_costs(const cv::Rect2d& box, int lag, int radius, cv::Mat& costs) const;
     // In a frame that shows parallax (fit, sign: ResidualScores::epipole,
     // parallax_sign): whether the picture in `box` moved over the last
     // chain_frames frames as raised structure does or as a mover

@@ -107,7 +107,7 @@ ParallaxSplit split_residual(const cv::Vec3d& e, cv::Point2d warped, cv::Point2d
 ParallaxSplit split_residual(const EpipoleFit& f, cv::Point2d warped, cv::Point2d cur);
 
 // How a patch of the current frame moved against the ground's registration
-// (costs: FrameHistory::shift_costs, around `at`): `parallax` when a
+// (costs: mean squared differences per displacement, around `at`: FrameHistory::patch_motion): `parallax` when a
 // displacement a static point there could have (along its epipolar line
 // through f.e, and with sign != 0 on the side of the background's parallax,
 // +1 towards the epipole) explains it about as well as the best displacement
