@@ -42,9 +42,10 @@ make_clip() {  # name
   local name=$1 scene=${1%_s*} seed=${1##*_s} extra=()
   [ "$scene" = hoverL ] && { scene=hover; extra=(--large 1); }
   case $scene in forward | orbit | low-hover) extra=(--structure-out "$CACHE/$name.structure.txt") ;; esac
-  [ -s "$CACHE/$name.mp4" ] && [ -s "$CACHE/$name.gt.txt" ] && return 0
+  [ -s "$CACHE/$name.mp4" ] && [ -s "$CACHE/$name.gt.txt" ] && [ -s "$CACHE/$name.path.csv" ] && return 0
   "$EVAL" synth --image samples/aero1.jpg -o "$CACHE/$name.mp4" --scene "$scene" "${extra[@]}" \
-    --size 640x480 --frames 200 --seed "$seed" --gt-out "$CACHE/$name.gt.txt" >"$T/$name.synth.txt" 2>&1 ||
+    --size 640x480 --frames 200 --seed "$seed" --gt-out "$CACHE/$name.gt.txt" --path-out "$CACHE/$name.path.csv" \
+    >"$T/$name.synth.txt" 2>&1 ||
     { echo "detection_eval: aeroeval synth failed on $name:" >&2; tail -3 "$T/$name.synth.txt" >&2; exit 1; }
 }
 
@@ -55,6 +56,7 @@ run_clip() {  # name -> "DR FAR IDF1 FALSE_PER_100 STRUCTURE_PER_100" (the last 
   $HOST "$CACHE/$name.mp4" --pass 1 --log "$T/$name.log" --tracks "$T/$name.t.txt" "$@" >"$T/$name.host.txt" 2>&1 ||
     { echo "detection_eval: aerohost failed on $name: $(tail -1 "$T/$name.host.txt")" >&2; return 1; }
   "$EVAL" metrics "$CACHE/$name.mp4" --tracks "$T/$name.t.txt" --gt "$CACHE/$name.gt.txt" "${st[@]}" \
+    --gt-path "$CACHE/$name.path.csv" \
     --no-shake --json "$T/$name.json" >/dev/null 2>&1
   python3 -c 'import json,sys; d=json.load(open(sys.argv[1])); d=d.get("detection",d); s=d.get("false_tracks_structure_per_100_frames"); print("%.3f %.3f %.3f %.2f %s"%(d["dr"],d["far"],d["idf1"],d["false_tracks_per_100_frames"],"-" if s is None else "%.2f"%s))' "$T/$name.json"
 }
@@ -79,3 +81,21 @@ for c in "${clips[@]}"; do
   awk -v d="$dr" -v f="$far" 'BEGIN{exit !(d>=0.85 && f<=0.2)}' && met=$((met + 1))
 done
 cat "$T"/*.res | awk -v met=$met -v n=${#clips[@]} '{d+=$1; f+=$2; i+=$3; t+=$4} END{printf "mean DR %.3f FAR %.3f IDF1 %.3f, false tracks %.2f per 100 frames; bar (DR >= 0.85, FAR <= 0.2) met on %d of %d clips\n", d/NR, f/NR, i/NR, t/NR, met, n}'
+# Where the misses are: DR per scene by speed over the ground and by size
+# (aeroeval metrics' dr_by_speed / dr_by_size, boxes summed over the seeds).
+python3 - "$T" "${clips[@]}" <<'PY'
+import collections, json, sys
+t, clips = sys.argv[1], sys.argv[2:]
+for key, what in (("dr_by_speed", "speed over the ground"), ("dr_by_size", "size (larger side)")):
+    acc, names = collections.defaultdict(lambda: collections.defaultdict(lambda: [0, 0])), []
+    for c in clips:
+        d = json.load(open(f"{t}/{c}.json"))
+        for b in d.get("detection", d).get(key, []):
+            if b["bin"] not in names: names.append(b["bin"])
+            a = acc[c.rsplit("_s", 1)[0]][b["bin"]]
+            a[0] += b["matched"]; a[1] += b["boxes"]
+    if not acc: continue
+    print(f"\nDR by {what} (boxes)\n\n| scene | " + " | ".join(names) + " |\n|---|" + "---|" * len(names))
+    for scene, bins in acc.items():
+        print(f"| {scene} | " + " | ".join("%.3f (%d)" % (bins[n][0] / bins[n][1], bins[n][1]) if bins[n][1] else "-" for n in names) + " |")
+PY

@@ -256,6 +256,27 @@ void addMetricsJson(JsonObject& j, const std::string& p, const VideoMetrics& m) 
     }
 }
 
+// Where the misses are (detection.hpp): the named bins of one breakdown.
+std::string recallJson(const std::vector<RecallBin>& bins) {
+    std::string s = "[";
+    char buf[160];
+    for (size_t i = 0; i < bins.size(); ++i) {
+        std::snprintf(buf, sizeof buf, "%s{\"bin\": %s, \"objects\": %d, \"boxes\": %d, \"matched\": %d, \"dr\": %.6g}",
+                      i ? ", " : "", JsonObject::quote(bins[i].name).c_str(), bins[i].objects, bins[i].boxes,
+                      bins[i].matched, bins[i].dr);
+        s += buf;
+    }
+    return s + "]";
+}
+
+void printRecall(FILE* human, const char* what, const std::vector<RecallBin>& bins) {
+    if (bins.empty()) return;
+    std::fprintf(human, "  DR by %s:", what);
+    for (const RecallBin& b : bins)
+        std::fprintf(human, " %s %.3f (%d object%s)", b.name.c_str(), b.dr, b.objects, b.objects == 1 ? "" : "s");
+    std::fprintf(human, "\n");
+}
+
 void addDetectionJson(JsonObject& j, const MetricsResult& res, bool structure) {
     if (res.m.have_detection) {
         const DetectionSummary& d = res.m.detection;
@@ -265,6 +286,8 @@ void addDetectionJson(JsonObject& j, const MetricsResult& res, bool structure) {
         j.add("dr", d.dr).add("far", d.far).add("fp_per_frame", d.fp_per_frame);
         j.add("mota", d.mota).add("motp_iou", d.motp).add("id_switches", d.switches);
         j.add("idf1", d.idf1).add("idp", d.idp).add("idr", d.idr);
+        j.raw("dr_by_class", recallJson(recallByClass(d))).raw("dr_by_size", recallJson(recallBySize(d)));
+        if (const auto sp = recallBySpeed(d); !sp.empty()) j.raw("dr_by_speed", recallJson(sp));
     }
     if (const auto& ft = res.false_tracks) {
         j.add("tracks", ft->tracks).add("false_tracks", ft->false_tracks);
@@ -360,6 +383,9 @@ void printDetection(FILE* human, const MetricsResult& res, bool structure) {
                      "IDR %.4f)\n",
                      d.iou, d.gt_objects, d.gt_boxes, d.detections, d.ignored, d.tp, d.fp, d.fn, d.dr, d.far,
                      d.fp_per_frame, d.mota, d.motp, d.switches, d.idf1, d.idp, d.idr);
+        printRecall(human, "class", recallByClass(d));
+        printRecall(human, "size (larger side of the mean box)", recallBySize(d));
+        printRecall(human, "speed over the ground", recallBySpeed(d));
     }
     if (const auto& ft = res.false_tracks) {
         std::fprintf(human, "false tracks (matching no GT box in more than half of their frames): %d of %d tracks, "

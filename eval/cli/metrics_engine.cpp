@@ -243,6 +243,9 @@ void scoreDetection(const std::string& path, const MetricsInputs& in, const Metr
         throw InputError(std::string("detection: ") + e.what() + " ('" + path + "' has " + std::to_string(vm.frames) +
                          " frames)");
     }
+    // Speeds over the ground where the clip's true path is known (synth).
+    if (in.truth && static_cast<int>(in.truth->truth.size()) >= vm.frames)
+        setGroundSpeeds(vm.detection, *in.gt, in.truth->truth);
     vm.have_detection = true;
 }
 

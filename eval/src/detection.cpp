@@ -67,10 +67,13 @@ namespace {
 // (a) The paper's per-frame one-to-one matching; `kept` gets the detections
 // that count (unmatched ones matching an ignore box are dropped).
 FrameDetection paperFrame(int f, const std::vector<const MotRow*>& g, const std::vector<const MotRow*>& det,
-                          const std::vector<const MotRow*>& ignore, double tau, std::vector<const MotRow*>& kept) {
+                          const std::vector<const MotRow*>& ignore, double tau, std::vector<const MotRow*>& kept,
+                          std::vector<char>& g_matched) {
     FrameDetection fd;
     fd.frame = f;
     const auto pairs = minCostAssignment(distances(g, det, tau));
+    g_matched.assign(g.size(), 0);
+    for (const auto& p : pairs) g_matched[p.first] = 1;
     std::vector<char> det_matched(det.size(), 0);
     for (const auto& p : pairs) det_matched[p.second] = 1;
     std::vector<const MotRow*> unmatched;
@@ -198,13 +201,14 @@ DetectionSummary evaluateDetections(const std::vector<MotRow>& gt, const std::ve
     const auto I = byFrame(gt, frames, "ground truth", [](const MotRow& r) { return !r.consider(); });
     const auto D = byFrame(tracks, frames, "tracks", [](const MotRow&) { return true; });
 
-    std::set<int> objects;
+    std::map<int, ObjectRecall> objects;
     ClearMot mot;
     IdentityCounts ids;
     std::vector<const MotRow*> d;
+    std::vector<char> g_matched;
     for (int f = 1; f <= frames; ++f) {
         const auto& g = G[f];
-        const FrameDetection fd = paperFrame(f, g, D[f], I[f], tau, d);
+        const FrameDetection fd = paperFrame(f, g, D[f], I[f], tau, d, g_matched);
         s.per_frame.push_back(fd);
         s.gt_boxes += fd.gt;
         s.detections += fd.detections;
@@ -212,11 +216,21 @@ DetectionSummary evaluateDetections(const std::vector<MotRow>& gt, const std::ve
         s.tp += fd.tp;
         s.fp += fd.fp;
         s.fn += fd.fn;
-        for (const MotRow* r : g) objects.insert(r->id);
+        for (size_t i = 0; i < g.size(); ++i) {
+            ObjectRecall& o = objects[g[i]->id];
+            if (o.boxes == 0) o.id = g[i]->id, o.cls = g[i]->cls;
+            ++o.boxes;
+            o.matched += g_matched[i];
+            o.mean_w += g[i]->box.width, o.mean_h += g[i]->box.height;
+        }
         mot.update(g, d, tau, s);
         ids.add(g, d, tau);
     }
     s.gt_objects = int(objects.size());
+    for (auto& [id, o] : objects) {
+        o.mean_w /= o.boxes, o.mean_h /= o.boxes;
+        s.objects.push_back(o);
+    }
     s.dr = s.tp + s.fn > 0 ? double(s.tp) / (s.tp + s.fn) : 0.0;
     s.far = s.tp + s.fp > 0 ? double(s.fp) / (s.tp + s.fp) : 0.0;
     s.fp_per_frame = double(s.fp) / frames;
@@ -224,6 +238,76 @@ DetectionSummary evaluateDetections(const std::vector<MotRow>& gt, const std::ve
     s.motp = s.matches + s.switches > 0 ? 1.0 - mot.dist_sum / (s.matches + s.switches) : 0.0;
     ids.score(s);
     return s;
+}
+
+void setGroundSpeeds(DetectionSummary& s, const std::vector<MotRow>& gt, const std::vector<Mat3>& world_to_frame) {
+    const int n = int(world_to_frame.size());
+    std::map<int, std::map<int, cv::Point2d>> centres;  // id -> frame -> box centre
+    for (const MotRow& r : gt)
+        if (r.consider() && r.frame >= 1 && r.frame <= n)
+            centres[r.id][r.frame] = {r.box.x + 0.5 * r.box.width, r.box.y + 0.5 * r.box.height};
+    for (ObjectRecall& o : s.objects) {
+        std::vector<double> v;
+        const auto it = centres.find(o.id);
+        if (it == centres.end()) continue;
+        for (const auto& [f, c] : it->second) {
+            const auto next = it->second.find(f + 1);
+            if (next == it->second.end()) continue;
+            const Mat3& Hk = world_to_frame[size_t(f - 1)];
+            const Mat3& Hn = world_to_frame[size_t(f)];
+            const cv::Point2d back = apply(Hk * Hn.inv(), next->second);
+            v.push_back(std::hypot(back.x - c.x, back.y - c.y));
+        }
+        if (v.empty()) continue;
+        std::nth_element(v.begin(), v.begin() + v.size() / 2, v.end());
+        o.speed = v[v.size() / 2];
+    }
+}
+
+namespace {
+
+// Objects into bins by `key`: bins[i] holds keys in [edges[i], edges[i + 1]).
+std::vector<RecallBin> binned(const DetectionSummary& s, const std::vector<double>& edges,
+                              const std::vector<std::string>& names, double (*key)(const ObjectRecall&)) {
+    std::vector<RecallBin> bins(names.size());
+    for (size_t i = 0; i < bins.size(); ++i) bins[i].name = names[i];
+    for (const ObjectRecall& o : s.objects) {
+        const double k = key(o);
+        if (std::isnan(k)) continue;
+        for (size_t i = 0; i + 1 < edges.size(); ++i)
+            if (k >= edges[i] && k < edges[i + 1]) {
+                ++bins[i].objects, bins[i].boxes += o.boxes, bins[i].matched += o.matched;
+                break;
+            }
+    }
+    std::vector<RecallBin> out;
+    for (RecallBin& b : bins)
+        if (b.boxes > 0) {
+            b.dr = double(b.matched) / b.boxes;
+            out.push_back(b);
+        }
+    return out;
+}
+
+constexpr double kInf = std::numeric_limits<double>::infinity();
+
+}  // namespace
+
+std::vector<RecallBin> recallByClass(const DetectionSummary& s) {
+    // MOTChallenge classes: 1 pedestrian, 3 car (aeroeval synth writes these).
+    return binned(s, {0, 1, 2, 3}, {"person", "vehicle", "other"}, [](const ObjectRecall& o) {
+        return o.cls == 1 ? 0.5 : o.cls == 3 ? 1.5 : 2.5;
+    });
+}
+
+std::vector<RecallBin> recallBySize(const DetectionSummary& s) {
+    return binned(s, {0, 8, 16, 32, kInf}, {"< 8 px", "8-16 px", "16-32 px", ">= 32 px"},
+                  [](const ObjectRecall& o) { return std::max(o.mean_w, o.mean_h); });
+}
+
+std::vector<RecallBin> recallBySpeed(const DetectionSummary& s) {
+    return binned(s, {0, 0.5, 1, 2, kInf}, {"< 0.5 px/frame", "0.5-1 px/frame", "1-2 px/frame", ">= 2 px/frame"},
+                  [](const ObjectRecall& o) { return o.speed; });
 }
 
 FalseTrackSummary countFalseTracks(const std::vector<MotRow>& gt, const std::vector<MotRow>& tracks,

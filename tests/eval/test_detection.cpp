@@ -221,3 +221,57 @@ TEST(Detection, RejectsDuplicateIdsAndFramesBeyondTheClip) {
         EXPECT_NE(std::string(e.what()).find("frame 5 is outside"), std::string::npos) << e.what();
     }
 }
+
+// Where the misses are: recall per object, by class, size and speed over the
+// ground. A person (4 x 4 px, class 1) walking 0.3 px/frame over the ground is
+// found in frames 1-5 of 10; a vehicle (20 x 10 px, class 3) driving 3
+// px/frame is found in every frame. The camera pans 2 px/frame (frame k sees
+// the world shifted by -2 (k - 1)), which the speeds must not include.
+TEST(Detection, RecallByClassSizeAndSpeedOverTheGround) {
+    std::vector<MotRow> gt, tracks;
+    std::vector<Mat3> world_to_frame;
+    for (int f = 1; f <= 10; ++f) {
+        const double pan = -2.0 * (f - 1);
+        world_to_frame.push_back(translation(pan, 0.0));
+        MotRow p;
+        p.frame = f, p.id = 1, p.cls = 1, p.conf = 1;
+        p.box = cv::Rect2d(100 + 0.3 * f + pan, 50, 4, 4);
+        MotRow v = p;
+        v.id = 2, v.cls = 3;
+        v.box = cv::Rect2d(200 + 3.0 * f + pan, 80, 20, 10);
+        gt.push_back(p), gt.push_back(v);
+        MotRow t = v;
+        t.id = 7, t.conf = 1;
+        tracks.push_back(t);
+        if (f <= 5) {
+            t = p;
+            t.id = 8;
+            tracks.push_back(t);
+        }
+    }
+    DetectionSummary s = evaluateDetections(gt, tracks, 10, 0.2);
+    ASSERT_EQ(s.objects.size(), 2u);
+    EXPECT_EQ(s.objects[0].boxes, 10);
+    EXPECT_EQ(s.objects[0].matched, 5);
+    EXPECT_EQ(s.objects[1].matched, 10);
+    EXPECT_DOUBLE_EQ(s.objects[1].mean_w, 20.0);
+    EXPECT_TRUE(recallBySpeed(s).empty());  // no path: no speeds
+    setGroundSpeeds(s, gt, world_to_frame);
+    EXPECT_NEAR(s.objects[0].speed, 0.3, 1e-9);
+    EXPECT_NEAR(s.objects[1].speed, 3.0, 1e-9);
+    const auto cls = recallByClass(s), size = recallBySize(s), speed = recallBySpeed(s);
+    ASSERT_EQ(cls.size(), 2u);
+    EXPECT_EQ(cls[0].name, "person");
+    EXPECT_DOUBLE_EQ(cls[0].dr, 0.5);
+    EXPECT_EQ(cls[1].name, "vehicle");
+    EXPECT_DOUBLE_EQ(cls[1].dr, 1.0);
+    ASSERT_EQ(size.size(), 2u);
+    EXPECT_EQ(size[0].name, "< 8 px");
+    EXPECT_EQ(size[1].name, "16-32 px");
+    EXPECT_EQ(size[1].boxes, 10);
+    ASSERT_EQ(speed.size(), 2u);
+    EXPECT_EQ(speed[0].name, "< 0.5 px/frame");
+    EXPECT_DOUBLE_EQ(speed[0].dr, 0.5);
+    EXPECT_EQ(speed[1].name, ">= 2 px/frame");
+    EXPECT_EQ(speed[1].objects, 1);
+}

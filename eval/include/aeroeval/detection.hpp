@@ -29,8 +29,11 @@
 //   IDR = IDTP / #GT boxes.
 #pragma once
 
+#include "aeroeval/camera.hpp"
 #include "aeroeval/mot.hpp"
 
+#include <limits>
+#include <string>
 #include <vector>
 
 namespace aeroeval {
@@ -39,6 +42,24 @@ struct FrameDetection {
     int frame = 0;  // 1-based
     int gt = 0, detections = 0, tp = 0, fp = 0, fn = 0;
     int ignored = 0;  // detections dropped because they match an ignore box
+};
+
+// One ground-truth object's share of its considered boxes that were matched
+// (the paper's one-to-one matching), and what it looked like: the class of
+// its first considered box, the mean box size, and (setGroundSpeeds) its
+// median speed over the ground in frame px per frame (NaN: unknown).
+struct ObjectRecall {
+    int id = -1, cls = -1;
+    int boxes = 0, matched = 0;
+    double mean_w = 0, mean_h = 0;
+    double speed = std::numeric_limits<double>::quiet_NaN();
+};
+
+// The recall of a group of objects: boxes matched over boxes, as DR.
+struct RecallBin {
+    std::string name;
+    int objects = 0, boxes = 0, matched = 0;
+    double dr = 0;
 };
 
 struct DetectionSummary {
@@ -57,6 +78,7 @@ struct DetectionSummary {
     int idtp = 0, idfp = 0, idfn = 0;
     double idf1 = 0, idp = 0, idr = 0;
     std::vector<FrameDetection> per_frame;
+    std::vector<ObjectRecall> objects;  // by id
 };
 
 // `frames`: the sequence length (frames 1..frames are scored; rows beyond it
@@ -64,6 +86,20 @@ struct DetectionSummary {
 // in one frame of either file, or rows beyond `frames`.
 DetectionSummary evaluateDetections(const std::vector<MotRow>& gt, const std::vector<MotRow>& tracks, int frames,
                                     double iou_threshold);
+
+// Each object's median speed over the ground (the world of `world_to_frame`,
+// frame k at index k - 1: a synth path's truth): the centre of its box in
+// frame k + 1, carried back into frame k through the world, minus its
+// centre in frame k; consecutive considered boxes only.
+void setGroundSpeeds(DetectionSummary& s, const std::vector<MotRow>& gt, const std::vector<Mat3>& world_to_frame);
+
+// Where the misses are: recall by class (person, vehicle, other), by the
+// larger side of the mean box (< 8, 8-16, 16-32, >= 32 px) and, where
+// speeds are known, by speed over the ground (< 0.5, 0.5-1, 1-2, >= 2 px
+// per frame). Empty bins are left out.
+std::vector<RecallBin> recallByClass(const DetectionSummary& s);
+std::vector<RecallBin> recallBySize(const DetectionSummary& s);
+std::vector<RecallBin> recallBySpeed(const DetectionSummary& s);
 
 // False tracks (whole tracks, not boxes): a track (one id of `tracks`) is
 // false when in more than half of its frames its box matches no GT box at
