@@ -16,6 +16,7 @@ add_library(aerostab_core STATIC
   src/border_filler.cpp
   src/neighbour_fill.cpp
   src/render_plan.cpp
+  src/shake_refinement.cpp
   src/compensator.cpp
   src/planar.cpp
   src/assignment.cpp

@@ -11,6 +11,8 @@
 #include "aerostab/camera_path.hpp"
 #include "aerostab/l1_path.hpp"
 #include "aerostab/render_plan.hpp"
+#include "aerostab/shake_refinement.hpp"
+#include "aerostab/smoother.hpp"
 #include "aerostab/zoom.hpp"
 #include "path_csv.hpp"
 
@@ -303,4 +305,75 @@ TEST(PathCsv, OneRowPerFrameWithTheCropRoom) {
     }
     EXPECT_EQ(header, 1);
     EXPECT_EQ(rows, 60);
+}
+
+// The shake refinement (shake_refinement.hpp).
+TEST(ShakeRefinement, HighPassEnergyIsZeroOnAStraightPathAndCountsTheEnds) {
+    std::vector<double> line(50), bump(50, 0.0);
+    for (int k = 0; k < 50; ++k) line[k] = 3.0 - 0.7 * k;
+    EXPECT_NEAR(high_pass_energy(line, 15), 0.0, 1e-18);
+    // One frame 1 px off at the clip's start: its own window is [0, 2] there
+    // (h_1 = 1), so it counts, and so does every window holding it.
+    bump[1] = 1.0;
+    const double e = high_pass_energy(bump, 15);
+    // r_1 = 1 - 1/3; r_2 (window 0..4) = -1/5; r_k = -1/(2k+1) up to k = 15, then -1/31 while k-15 <= 1.
+    double want = (2.0 / 3) * (2.0 / 3);
+    for (int k = 2; k <= 16; ++k) {
+        const int hk = std::min(k, 15);
+        want += 1.0 / ((2.0 * hk + 1) * (2.0 * hk + 1));
+    }
+    EXPECT_NEAR(e, want, 1e-12);
+}
+
+TEST(ShakeRefinement, SpendsTheCropRoomOnTheShakeAndStaysInsideIt) {
+    // Shake of +-4 px and 0.2 degrees; the crop at zoom 1.02 leaves +-6.3 x
+    // +-4.7 px. The start: the camera's path smoothed (a Gaussian, radius 15),
+    // and where that needs more than the crop, the camera's own view.
+    const auto views = shaky_views(240, 1.0, 4.0, 0.2 * M_PI / 180);
+    const double zoom = 1.02;
+    std::vector<Similarity> start = GaussianSmoother(15).smooth_path(views, {0});
+    int kept = 0;
+    for (size_t k = 0; k < views.size(); ++k) {
+        if (required_zoom(start[k].inverse().after(views[k]), kW, kH) > zoom) start[k] = views[k];
+        else ++kept;
+    }
+    ASSERT_GT(kept, 200);
+    std::vector<Similarity> refined = start;
+    const double moved = refine_shake(views, refined, {0}, std::vector<double>(views.size(), zoom), kW, kH);
+    const double before = residual_shake(start), after = residual_shake(refined);
+    std::printf("[ figures  ] residual shake %.3f -> %.3f px at crop %.2f, largest move %.2f px\n", before, after, zoom,
+                moved);
+    EXPECT_GT(moved, 0.1);
+    EXPECT_LT(after, 0.8 * before);
+    for (size_t k = 0; k < views.size(); ++k) {
+        EXPECT_LE(required_zoom(refined[k].inverse().after(views[k]), kW, kH), zoom + 1e-6) << k;
+        // The angle and the scale stay as they were.
+        EXPECT_DOUBLE_EQ(refined[k].angle(), start[k].angle());
+        EXPECT_DOUBLE_EQ(refined[k].scale(), start[k].scale());
+    }
+    // Fixed frames (the lock's held spans) stay where they were.
+    std::vector<uint8_t> fixed(views.size(), 0);
+    std::fill(fixed.begin() + 100, fixed.begin() + 140, 1);
+    std::vector<Similarity> partly = start;
+    refine_shake(views, partly, {0}, std::vector<double>(views.size(), zoom), kW, kH, fixed);
+    for (size_t k = 100; k < 140; ++k) {
+        EXPECT_DOUBLE_EQ(partly[k].tx, start[k].tx) << k;
+        EXPECT_DOUBLE_EQ(partly[k].ty, start[k].ty) << k;
+    }
+    EXPECT_GT(std::fabs(partly[50].tx - start[50].tx) + std::fabs(partly[50].ty - start[50].ty), 1e-3);
+    // Without room nothing moves.
+    std::vector<Similarity> still = views;
+    EXPECT_EQ(refine_shake(views, still, {0}, std::vector<double>(views.size(), 1.0), kW, kH), 0.0);
+}
+
+TEST(ShakeRefinement, ShotsAreRefinedApart) {
+    // Two shots 200 px apart: a path over both would pull the cut's frames
+    // towards each other; each shot is refined alone, so the cut stays.
+    auto views = shaky_views(120, 1.0, 2.0, 0.0);
+    for (size_t k = 60; k < views.size(); ++k)
+        views[k] = Similarity::from_params(1.0, views[k].angle(), views[k].tx + 200.0, views[k].ty);
+    std::vector<Similarity> refined = views;
+    refine_shake(views, refined, {0, 60}, std::vector<double>(views.size(), 1.05), kW, kH);
+    EXPECT_GT(refined[60].tx - refined[59].tx, 190.0);
+    for (const auto& c : corrections(views, refined)) EXPECT_LE(required_zoom(c, kW, kH), 1.05 + 1e-6);
 }

@@ -6,6 +6,7 @@
 
 #include "aerostab/camera_path.hpp"
 #include "aerostab/l1_path.hpp"
+#include "aerostab/shake_refinement.hpp"
 #include "aerostab/smoother.hpp"
 #include "aerostab/zoom.hpp"
 
@@ -125,7 +126,7 @@ std::vector<double> held_frames(const std::vector<Similarity>& views, const std:
 // than either part alone at the same crop (docs/camera_path.md). `room` is
 // the crop the path may use, `hold` the lock's D1 gains (held_frames).
 void smooth_l1(RenderPlan& plan, const RenderParams& p, const std::vector<size_t>& shots, bool crop, double room,
-               const std::vector<double>& hold, int w, int h, L1WarmStart& warm) {
+               const std::vector<double>& hold, int w, int h, int half_window, L1WarmStart& warm) {
     L1PathParams lp;
     lp.max_correction[0] = lp.max_correction[1] = p.max_shift;
     lp.max_correction[2] = p.max_angle * M_PI / 180.0 * std::hypot(w, h) * 0.5;
@@ -146,6 +147,13 @@ void smooth_l1(RenderPlan& plan, const RenderParams& p, const std::vector<size_t
     } else {
         plan.limited_frames = clamp_corrections(plan.views, plan.intended, limits, w, h);
     }
+    // The rounded path leaves room unused: spend it on the 1 s shake, except
+    // where the lock holds the view.
+    std::vector<uint8_t> held(hold.size(), 0);
+    for (size_t k = 0; k < hold.size(); ++k) held[k] = hold[k] > 1.0;
+    ShakeRefinementParams sp;
+    sp.half_window = half_window;
+    refine_shake(plan.views, plan.intended, shots, limits, w, h, held, sp);
 }
 
 // The zoom of the planned path: its crop (the least that hides every border
@@ -238,10 +246,13 @@ RenderPlan plan_render(const AnalysisLog& log, const RenderParams& p) {
     if (l1 && p.lock == "on") hold.assign(plan.views.size(), kHoldGain);
     else if (l1 && p.lock == "auto") hold = held_frames(plan.views, shots, w, h);
     plan.held_frames = static_cast<int>(std::count(hold.begin(), hold.end(), kHoldGain));
+    // The shake refinement's window: about 1 s (15 frames each side at 30 fps).
+    const double fps = log.fps_num > 0 && log.fps_den > 0 ? double(log.fps_num) / log.fps_den : 30.0;
+    const int half_window = std::clamp(static_cast<int>(std::lround(0.5 * fps)), 1, 120);
     L1WarmStart warm;  // the re-plans start from the first plan's LP bases
     auto plan_path = [&](double r) {
         if (l1) {
-            smooth_l1(plan, p, shots, crop, r, hold, w, h, warm);
+            smooth_l1(plan, p, shots, crop, r, hold, w, h, half_window, warm);
         } else {
             plan.intended = smoother->smooth_path(plan.views, shots);
             if (crop)  // kept inside the crop, automatic or given
