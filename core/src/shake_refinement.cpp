@@ -78,7 +78,7 @@ double refine_shake(const std::vector<Similarity>& views, std::vector<Similarity
     PathSignals s = to_signals(intended);
     std::vector<double> xlo(n), xhi(n), ylo(n), yhi(n);
     for (size_t k = 0; k < n; ++k) {
-        const CropRoom room = crop_room(views[k], intended[k], limits[k], width, height);
+        const auto [room_x, room_y] = shift_room(views[k], intended[k], limits[k], width, height);
         const bool stay = !fixed.empty() && fixed[k];
         auto bound = [&](const AxisRange& a, double v, double& lo, double& hi) {
             if (stay || std::isnan(a.lo) || a.hi - a.lo < 2.0 * p.margin) {
@@ -87,8 +87,8 @@ double refine_shake(const std::vector<Similarity>& views, std::vector<Similarity
             }
             lo = v + std::min(0.0, a.lo + p.margin), hi = v + std::max(0.0, a.hi - p.margin);
         };
-        bound(room.x, s.x[k], xlo[k], xhi[k]);
-        bound(room.y, s.y[k], ylo[k], yhi[k]);
+        bound(room_x, s.x[k], xlo[k], xhi[k]);
+        bound(room_y, s.y[k], ylo[k], yhi[k]);
     }
     const std::vector<double> x0 = s.x, y0 = s.y;
     std::vector<size_t> starts = shots;

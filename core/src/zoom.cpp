@@ -48,22 +48,35 @@ AxisRange fitting_range(Fits fits, double scale) {
     return {edge(-1.0), edge(1.0)};
 }
 
+// Whether `intended`, moved by (log-scale, angle, x, y) offsets, keeps the crop of `zoom` inside `view`'s frame.
+auto fits_moved(const Similarity& view, const Similarity& intended, double zoom, int width, int height) {
+    return [=](double ds, double da, double dx, double dy) {
+        const Similarity v = Similarity::from_params(intended.scale() * std::exp(ds), intended.angle() + da,
+                                                     intended.tx + dx, intended.ty + dy);
+        return required_zoom(v.inverse().after(view), width, height) <= zoom + 1e-9;
+    };
+}
+
+constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+
 }  // namespace
 
 CropRoom crop_room(const Similarity& view, const Similarity& intended, double zoom, int width, int height) {
-    const double s = intended.scale(), angle = intended.angle();
-    auto fits_with = [&](double ds, double da, double dx, double dy) {
-        const Similarity v = Similarity::from_params(s * std::exp(ds), angle + da, intended.tx + dx, intended.ty + dy);
-        return required_zoom(v.inverse().after(view), width, height) <= zoom + 1e-9;
-    };
-    const double nan = std::numeric_limits<double>::quiet_NaN();
-    if (!fits_with(0, 0, 0, 0)) return {{nan, nan}, {nan, nan}, {nan, nan}, {nan, nan}};
+    const auto fits_with = fits_moved(view, intended, zoom, width, height);
+    if (!fits_with(0, 0, 0, 0)) return {{kNaN, kNaN}, {kNaN, kNaN}, {kNaN, kNaN}, {kNaN, kNaN}};
     const double r = std::hypot(width, height) * 0.5;
-    const AxisRange x = fitting_range([&](double t) { return fits_with(0, 0, t, 0); }, 1.0);
-    const AxisRange y = fitting_range([&](double t) { return fits_with(0, 0, 0, t); }, 1.0);
+    const auto [x, y] = shift_room(view, intended, zoom, width, height);
     const AxisRange a = fitting_range([&](double t) { return fits_with(0, t, 0, 0); }, 1.0 / r);
     const AxisRange l = fitting_range([&](double t) { return fits_with(t, 0, 0, 0); }, 1.0 / r);
     return {x, y, a, l};
+}
+
+std::pair<AxisRange, AxisRange> shift_room(const Similarity& view, const Similarity& intended, double zoom, int width,
+                                           int height) {
+    const auto fits_with = fits_moved(view, intended, zoom, width, height);
+    if (!fits_with(0, 0, 0, 0)) return {{kNaN, kNaN}, {kNaN, kNaN}};
+    return {fitting_range([&](double t) { return fits_with(0, 0, t, 0); }, 1.0),
+            fitting_range([&](double t) { return fits_with(0, 0, 0, t); }, 1.0)};
 }
 
 }  // namespace aerostab

@@ -2,6 +2,7 @@
 // output pixel inside the warped input frame.
 #pragma once
 
+#include <utility>
 #include <vector>
 
 #include "aerostab/similarity.hpp"
@@ -31,5 +32,8 @@ struct CropRoom {
     AxisRange x, y, angle, log_scale;
 };
 CropRoom crop_room(const Similarity& view, const Similarity& intended, double zoom, int width, int height);
+// Only the x and y ranges of crop_room (what the shake refinement needs: half the work).
+std::pair<AxisRange, AxisRange> shift_room(const Similarity& view, const Similarity& intended, double zoom, int width,
+                                           int height);
 
 }  // namespace aerostab
