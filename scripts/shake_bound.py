@@ -85,21 +85,41 @@ def scored_energy(w, h):
 def main():
     if len(sys.argv) != 5:
         sys.exit(__doc__)
-    path, W, H, zoom = sys.argv[1], int(sys.argv[2]), int(sys.argv[3]), float(sys.argv[4])
-    if zoom < 1:
+    path = sys.argv[1]
+    try:
+        W, H, zoom = int(sys.argv[2]), int(sys.argv[3]), float(sys.argv[4])
+    except ValueError:
+        sys.exit("shake_bound: WIDTH and HEIGHT must be integers and ZOOM a number")
+    if W < 16 or H < 16:
+        sys.exit("shake_bound: WIDTH and HEIGHT must be at least 16")
+    if not zoom >= 1:
         sys.exit("shake_bound: ZOOM must be >= 1")
-    rows = []
-    with open(path) as f:
-        if not f.readline().startswith("frame,true_h00"):
-            sys.exit("shake_bound: %s is not a synth path CSV" % path)
-        rows = [list(map(float, l.split(",")[1:10])) for l in f if l.strip()]
+    try:
+        with open(path) as f:
+            if not f.readline().startswith("frame,true_h00"):
+                sys.exit("shake_bound: %s is not a synth path CSV" % path)
+            rows = []
+            for n, line in enumerate(f, 2):
+                if not line.strip():
+                    continue
+                cells = line.split(",")
+                if len(cells) != 19:
+                    sys.exit("shake_bound: %s line %d: expected 19 fields" % (path, n))
+                rows.append(list(map(float, cells[1:10])))
+    except OSError as e:
+        sys.exit("shake_bound: cannot read %s: %s" % (path, e.strerror))
+    except ValueError:
+        sys.exit("shake_bound: %s: a field is not a number" % path)
     h = 15
     if len(rows) < 2 * h + 2:
         sys.exit("shake_bound: the clip needs at least %d frames" % (2 * h + 2))
     cx, cy = (W - 1) / 2, (H - 1) / 2
     centre, unit, angle = [], [], []
     for m in rows:
-        mi = inv(m)
+        try:
+            mi = inv(m)
+        except ZeroDivisionError:
+            sys.exit("shake_bound: %s has a singular homography" % path)
         p, q = apply(mi, cx, cy), apply(mi, cx + 1, cy)
         centre.append(p)
         unit.append(math.hypot(q[0] - p[0], q[1] - p[1]))  # world units per frame px

@@ -114,15 +114,15 @@ void MovingObjectDetector::search_tracks(const ResidualScores& sc, std::vector<O
         if (fed) continue;
         cv::Rect2d b;
         double strength = 0.0;
-        if (history_.diff_box(p_, t.box, std::hypot(t.velocity.x, t.velocity.y), others_of(t), depth, b, strength) &&
+        const double speed = std::hypot(t.velocity.x, t.velocity.y);
+        if (history_.diff_box(p_, t.box, speed, others_of(t), depth, b, strength) &&
             strength > 1.2 && b.area() <= 4.0 * t.box.area() + 16.0 && 4.0 * b.area() + 16.0 >= t.box.area()) {
             // With depth, raised structure leaves a frame difference too: a
             // track that keypoints no longer feed is not carried onto a
             // patch that moved as structure does (docs/moving_objects.md,
             // "The patch's own motion, with depth").
             if (depth && t.since_keypoints > p_.patch_after_frames &&
-                history_.patch_motion(p_, sc.epipole, sc.parallax_sign, b, std::hypot(t.velocity.x, t.velocity.y)) ==
-                    PatchMotion::parallax)
+                history_.patch_motion(p_, sc.epipole, sc.parallax_sign, b, speed) == PatchMotion::parallax)
                 continue;
             ObjectDetection d;
             d.box = b;

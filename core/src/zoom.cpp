@@ -57,6 +57,13 @@ auto fits_moved(const Similarity& view, const Similarity& intended, double zoom,
     };
 }
 
+// The x and y ranges of a view that fits (fits_with(0, 0, 0, 0)).
+template <class Fits>
+std::pair<AxisRange, AxisRange> shift_ranges(const Fits& fits_with) {
+    return {fitting_range([&](double t) { return fits_with(0, 0, t, 0); }, 1.0),
+            fitting_range([&](double t) { return fits_with(0, 0, 0, t); }, 1.0)};
+}
+
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 
 }  // namespace
@@ -65,7 +72,7 @@ CropRoom crop_room(const Similarity& view, const Similarity& intended, double zo
     const auto fits_with = fits_moved(view, intended, zoom, width, height);
     if (!fits_with(0, 0, 0, 0)) return {{kNaN, kNaN}, {kNaN, kNaN}, {kNaN, kNaN}, {kNaN, kNaN}};
     const double r = std::hypot(width, height) * 0.5;
-    const auto [x, y] = shift_room(view, intended, zoom, width, height);
+    const auto [x, y] = shift_ranges(fits_with);
     const AxisRange a = fitting_range([&](double t) { return fits_with(0, t, 0, 0); }, 1.0 / r);
     const AxisRange l = fitting_range([&](double t) { return fits_with(t, 0, 0, 0); }, 1.0 / r);
     return {x, y, a, l};
@@ -75,8 +82,7 @@ std::pair<AxisRange, AxisRange> shift_room(const Similarity& view, const Similar
                                            int height) {
     const auto fits_with = fits_moved(view, intended, zoom, width, height);
     if (!fits_with(0, 0, 0, 0)) return {{kNaN, kNaN}, {kNaN, kNaN}};
-    return {fitting_range([&](double t) { return fits_with(0, 0, t, 0); }, 1.0),
-            fitting_range([&](double t) { return fits_with(0, 0, 0, t); }, 1.0)};
+    return shift_ranges(fits_with);
 }
 
 }  // namespace aerostab

@@ -242,6 +242,9 @@ DetectionSummary evaluateDetections(const std::vector<MotRow>& gt, const std::ve
 
 void setGroundSpeeds(DetectionSummary& s, const std::vector<MotRow>& gt, const std::vector<Mat3>& world_to_frame) {
     const int n = int(world_to_frame.size());
+    // Frame k+1's pixels carried back into frame k through the world, once per frame.
+    std::vector<Mat3> back(size_t(std::max(n - 1, 0)));
+    for (int k = 0; k + 1 < n; ++k) back[size_t(k)] = world_to_frame[size_t(k)] * world_to_frame[size_t(k + 1)].inv();
     std::map<int, std::map<int, cv::Point2d>> centres;  // id -> frame -> box centre
     for (const MotRow& r : gt)
         if (r.consider() && r.frame >= 1 && r.frame <= n)
@@ -253,10 +256,8 @@ void setGroundSpeeds(DetectionSummary& s, const std::vector<MotRow>& gt, const s
         for (const auto& [f, c] : it->second) {
             const auto next = it->second.find(f + 1);
             if (next == it->second.end()) continue;
-            const Mat3& Hk = world_to_frame[size_t(f - 1)];
-            const Mat3& Hn = world_to_frame[size_t(f)];
-            const cv::Point2d back = apply(Hk * Hn.inv(), next->second);
-            v.push_back(std::hypot(back.x - c.x, back.y - c.y));
+            const cv::Point2d b = apply(back[size_t(f - 1)], next->second);
+            v.push_back(std::hypot(b.x - c.x, b.y - c.y));
         }
         if (v.empty()) continue;
         std::nth_element(v.begin(), v.begin() + v.size() / 2, v.end());
