@@ -281,6 +281,44 @@ TEST(CropRoom, IsTheCropMarginOnEachAxis) {
     EXPECT_TRUE(std::isnan(crop_room(id, Similarity::from_params(1, 0, 50, 0), 1.02, kW, kH).x.lo));
 }
 
+TEST(CropPolytope, IsTheCropForMovesOfPositionAndAngleTogether) {
+    // A rotated, shifted camera and a view inside its crop: moves the rows
+    // allow (kept 0.05 px inside) fit exactly, moves 0.05 px past a row do not.
+    const Similarity view = Similarity::from_params(1.01, 0.4 * M_PI / 180, 3.0, -2.0);
+    const Similarity intended = Similarity::from_params(1.01, 0.1 * M_PI / 180, 1.0, -1.0);
+    const double zoom = 1.03, arm = std::hypot(kW - 1, kH - 1) * 0.5 / zoom;
+    const CropPolytope poly = crop_polytope(view, intended, zoom, kW, kH, arm, 0.0);
+    auto fits = [&](const double d[3]) {
+        const Similarity v = Similarity::from_params(intended.scale(), intended.angle() + d[2] / arm,
+                                                     intended.tx + d[0], intended.ty + d[1]);
+        return required_zoom(v.inverse().after(view), kW, kH) <= zoom;
+    };
+    auto slack = [&](const double d[3]) {  // the least of b - a.d over the rows
+        double least = HUGE_VAL;
+        for (const auto& r : poly.rows) least = std::min(least, r.b - (r.a[0] * d[0] + r.a[1] * d[1] + r.a[2] * d[2]));
+        return least;
+    };
+    const double zero[3] = {0, 0, 0};
+    ASSERT_TRUE(fits(zero));
+    EXPECT_GT(slack(zero), 0.0);
+    uint32_t seed = 7;
+    auto uniform = [&] { return (seed = seed * 1664525u + 1013904223u) / 4294967296.0 * 2.0 - 1.0; };
+    int inside = 0, outside = 0;
+    for (int i = 0; i < 4000; ++i) {
+        double d[3] = {12.0 * uniform(), 10.0 * uniform(), 8.0 * uniform()};
+        const double s = slack(d);
+        if (s > 0.05) {
+            ++inside;
+            EXPECT_TRUE(fits(d)) << d[0] << " " << d[1] << " " << d[2];
+        } else if (s < -0.05) {
+            ++outside;
+            EXPECT_FALSE(fits(d)) << d[0] << " " << d[1] << " " << d[2];
+        }
+    }
+    EXPECT_GT(inside, 100);
+    EXPECT_GT(outside, 100);
+}
+
 TEST(PathCsv, OneRowPerFrameWithTheCropRoom) {
     const AnalysisLog log = log_of(shaky_views(60, 1.0, 2.0, 0.0));
     const RenderPlan plan = plan_render(log, RenderParams{});
@@ -340,16 +378,32 @@ TEST(ShakeRefinement, SpendsTheCropRoomOnTheShakeAndStaysInsideIt) {
     ASSERT_GT(kept, 200);
     std::vector<Similarity> refined = start;
     const double moved = refine_shake(views, refined, {0}, std::vector<double>(views.size(), zoom), kW, kH);
+    // The objective: the centre's 1 s energy plus the corners' turn (the
+    // angle as arc at the output's half diagonal, in input px).
+    const double arm = std::hypot(kW - 1, kH - 1) * 0.5 / zoom;
+    auto energy = [&](const std::vector<Similarity>& path) {
+        const PathSignals s = to_signals(path);
+        std::vector<double> arc = s.angle;
+        for (double& a : arc) a *= arm;
+        return high_pass_energy(s.x, 15) + high_pass_energy(s.y, 15) + high_pass_energy(arc, 15);
+    };
+    auto turn = [&](const std::vector<Similarity>& path) {
+        std::vector<double> arc = to_signals(path).angle;
+        for (double& a : arc) a *= arm;
+        return std::sqrt(high_pass_energy(arc, 15) / static_cast<double>(arc.size()));
+    };
     const double before = residual_shake(start), after = residual_shake(refined);
-    std::printf("[ figures  ] residual shake %.3f -> %.3f px at crop %.2f, largest move %.2f px\n", before, after, zoom,
-                moved);
+    std::printf("[ figures  ] residual shake %.3f -> %.3f px at crop %.2f (corners' turn %.3f -> %.3f px, camera %.3f), "
+                "largest move %.2f px\n",
+                before, after, zoom, turn(start), turn(refined), turn(views), moved);
     EXPECT_GT(moved, 0.1);
     EXPECT_LT(after, 0.8 * before);
+    EXPECT_LT(energy(refined), 0.5 * energy(start));
+    // The angle may give room to the centre, but never turns more than the camera does.
+    EXPECT_LT(turn(refined), turn(views));
     for (size_t k = 0; k < views.size(); ++k) {
         EXPECT_LE(required_zoom(refined[k].inverse().after(views[k]), kW, kH), zoom + 1e-6) << k;
-        // The angle and the scale stay as they were.
-        EXPECT_DOUBLE_EQ(refined[k].angle(), start[k].angle());
-        EXPECT_DOUBLE_EQ(refined[k].scale(), start[k].scale());
+        EXPECT_DOUBLE_EQ(refined[k].scale(), start[k].scale());  // the scale stays as planned
     }
     // Fixed frames (the lock's held spans) stay where they were.
     std::vector<uint8_t> fixed(views.size(), 0);

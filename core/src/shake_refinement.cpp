@@ -1,6 +1,7 @@
 #include "aerostab/shake_refinement.hpp"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 
 #include "aerostab/camera_path.hpp"
@@ -40,23 +41,88 @@ void gradient(const std::vector<double>& r, int h, std::vector<double>& g, std::
     }
 }
 
-// Projected FISTA on one signal inside [lo, hi] (c starts inside).
-void minimise(std::vector<double>& c, const std::vector<double>& lo, const std::vector<double>& hi, int h,
-              int iterations) {
-    const size_t n = c.size();
-    // The Hessian 2 (I - M)^T (I - M) has norm <= 8 (M averages: |M| <= 1).
+// Euclidean projection of d onto the polytope, by Hildreth's dual coordinate
+// ascent (16 rows, 3 unknowns), warm-started from the multipliers of the
+// frame's last projection: between FISTA steps the point moves little, so a
+// few sweeps reach the projection.
+void project(const CropPolytope& poly, double d[3], std::array<double, 16>& lambda, int sweeps) {
+    for (int i = 0; i < 16; ++i)
+        for (int c = 0; c < 3; ++c) d[c] -= lambda[i] * poly.rows[i].a[c];
+    for (int s = 0; s < sweeps; ++s) {
+        double change = 0.0;
+        for (int i = 0; i < 16; ++i) {
+            const double* a = poly.rows[i].a;
+            const double aa = a[0] * a[0] + a[1] * a[1] + a[2] * a[2];
+            if (aa < 1e-12) continue;
+            const double next = std::max(0.0, lambda[i] + (a[0] * d[0] + a[1] * d[1] + a[2] * d[2] - poly.rows[i].b) / aa);
+            const double step = next - lambda[i];
+            if (step == 0.0) continue;
+            for (int c = 0; c < 3; ++c) d[c] -= step * a[c];
+            lambda[i] = next;
+            change = std::max(change, std::abs(step) * std::sqrt(aa));
+        }
+        if (change < 1e-7) break;
+    }
+}
+
+// Projected FISTA on one shot: c[axis][j] offsets (x, y, arc) from the plan,
+// frame j's room poly[j] (stay[j]: no room, c stays 0).
+void minimise(std::array<std::vector<double>, 3>& c, const std::array<std::vector<double>, 3>& base,
+              const std::vector<CropPolytope>& poly, const std::vector<uint8_t>& stay, int h, int iterations,
+              int sweeps) {
+    const size_t n = c[0].size();
+    std::vector<std::array<double, 16>> lambda(n);
+    for (auto& l : lambda) l.fill(0.0);
+    auto project_all = [&](std::array<std::vector<double>, 3>& v) {
+        for (size_t j = 0; j < n; ++j) {
+            if (stay[j]) {
+                v[0][j] = v[1][j] = v[2][j] = 0.0;
+                continue;
+            }
+            double d[3] = {v[0][j], v[1][j], v[2][j]};
+            project(poly[j], d, lambda[j], sweeps);
+            v[0][j] = d[0], v[1][j] = d[1], v[2][j] = d[2];
+        }
+    };
+    // The energy is of the path (base + offset); the Hessian 2 (I - M)^T (I - M)
+    // has norm <= 8 (M averages: |M| <= 1).
     const double step = 1.0 / 8.0;
-    std::vector<double> y = c, next(n), r, g, sums, spread;
+    project_all(c);  // the margin may move a frame that only just fits
+    std::array<std::vector<double>, 3> y = c, next = c;
+    std::vector<double> path(n), r, g, sums, spread;
     double t = 1.0;
     for (int it = 0; it < iterations; ++it) {
-        residuals(y, h, r, sums);
-        gradient(r, h, g, spread);
-        for (size_t k = 0; k < n; ++k) next[k] = std::clamp(y[k] - step * g[k], lo[k], hi[k]);
+        for (int ax = 0; ax < 3; ++ax) {
+            for (size_t j = 0; j < n; ++j) path[j] = base[ax][j] + y[ax][j];
+            residuals(path, h, r, sums);
+            gradient(r, h, g, spread);
+            for (size_t j = 0; j < n; ++j) next[ax][j] = y[ax][j] - step * g[j];
+        }
+        project_all(next);
         const double tn = 0.5 * (1.0 + std::sqrt(1.0 + 4.0 * t * t));
-        for (size_t k = 0; k < n; ++k) y[k] = next[k] + (t - 1.0) / tn * (next[k] - c[k]);
-        c.swap(next);
+        for (int ax = 0; ax < 3; ++ax) {
+            for (size_t j = 0; j < n; ++j) y[ax][j] = next[ax][j] + (t - 1.0) / tn * (next[ax][j] - c[ax][j]);
+            c[ax].swap(next[ax]);
+        }
         t = tn;
     }
+}
+
+// Whether the frame can move at all with the margin kept: alone, x and y
+// each have room for it (the rows without the margin, where d = 0 fits, give
+// each axis an interval about 0). A crop that fills the frame on an axis
+// (zoom 1, say) leaves none, and the frame stays where it is.
+bool has_room(const CropPolytope& poly, double margin) {
+    for (int c = 0; c < 2; ++c) {
+        double lo = -HUGE_VAL, hi = HUGE_VAL;
+        for (const auto& row : poly.rows) {
+            const double b = row.b + margin;
+            if (row.a[c] > 1e-9) hi = std::min(hi, b / row.a[c]);
+            else if (row.a[c] < -1e-9) lo = std::max(lo, b / row.a[c]);
+        }
+        if (hi - lo < 2.0 * margin) return false;
+    }
+    return true;
 }
 
 }  // namespace
@@ -75,46 +141,54 @@ double refine_shake(const std::vector<Similarity>& views, std::vector<Similarity
     const size_t n = intended.size();
     if (n < 3 || views.size() != n || limits.size() != n || p.half_window < 1 || p.iterations < 1) return 0.0;
     if (!fixed.empty() && fixed.size() != n) return 0.0;
-    PathSignals s = to_signals(intended);
-    std::vector<double> xlo(n), xhi(n), ylo(n), yhi(n);
+    const PathSignals s = to_signals(intended);
+    double mean_zoom = 0.0;
+    for (double z : limits) mean_zoom += z / static_cast<double>(n);
+    // The output's corners, in the path's units (input px).
+    const double arm = std::hypot(width - 1, height - 1) * 0.5 / mean_zoom;
+    std::vector<CropPolytope> poly(n);
+    std::vector<uint8_t> stay(n, 0);
     for (size_t k = 0; k < n; ++k) {
-        const auto [room_x, room_y] = shift_room(views[k], intended[k], limits[k], width, height);
-        const bool stay = !fixed.empty() && fixed[k];
-        auto bound = [&](const AxisRange& a, double v, double& lo, double& hi) {
-            if (stay || std::isnan(a.lo) || a.hi - a.lo < 2.0 * p.margin) {
-                lo = hi = v;  // a border already shows, or no room: stay
-                return;
-            }
-            lo = v + std::min(0.0, a.lo + p.margin), hi = v + std::max(0.0, a.hi - p.margin);
-        };
-        bound(room_x, s.x[k], xlo[k], xhi[k]);
-        bound(room_y, s.y[k], ylo[k], yhi[k]);
+        // Held frames stay (the lock's constant view is the point), and so do
+        // frames whose planned view already shows a border or has no room.
+        stay[k] = (!fixed.empty() && fixed[k]) ||
+                  !(required_zoom(intended[k].inverse().after(views[k]), width, height) <= limits[k] + 1e-9);
+        if (stay[k]) continue;
+        poly[k] = crop_polytope(views[k], intended[k], limits[k], width, height, arm, p.margin);
+        stay[k] = !has_room(poly[k], p.margin);
     }
-    const std::vector<double> x0 = s.x, y0 = s.y;
+    std::array<std::vector<double>, 3> base = {s.x, s.y, s.angle}, move;
+    for (double& a : base[2]) a *= arm;
+    for (auto& v : move) v.assign(n, 0.0);
     std::vector<size_t> starts = shots;
     if (starts.empty() || starts.front() != 0) starts.insert(starts.begin(), 0);
     starts.push_back(n);
     for (size_t i = 0; i + 1 < starts.size(); ++i) {
         const size_t a = std::min(starts[i], n), b = std::min(starts[i + 1], n);
         if (b < a + 3) continue;
-        auto run = [&](std::vector<double>& sig, const std::vector<double>& lo, const std::vector<double>& hi) {
-            std::vector<double> c(sig.begin() + a, sig.begin() + b), l(lo.begin() + a, lo.begin() + b),
-                u(hi.begin() + a, hi.begin() + b);
-            minimise(c, l, u, p.half_window, p.iterations);
-            std::copy(c.begin(), c.end(), sig.begin() + a);
-        };
-        run(s.x, xlo, xhi);
-        run(s.y, ylo, yhi);
+        std::array<std::vector<double>, 3> c, shot_base;
+        for (int ax = 0; ax < 3; ++ax) {
+            c[ax].assign(b - a, 0.0);
+            shot_base[ax].assign(base[ax].begin() + a, base[ax].begin() + b);
+        }
+        const std::vector<CropPolytope> shot_poly(poly.begin() + a, poly.begin() + b);
+        const std::vector<uint8_t> shot_stay(stay.begin() + a, stay.begin() + b);
+        minimise(c, shot_base, shot_poly, shot_stay, p.half_window, p.iterations, p.sweeps);
+        for (int ax = 0; ax < 3; ++ax) std::copy(c[ax].begin(), c[ax].end(), move[ax].begin() + a);
     }
-    // Each axis's room holds the other axis where it was; moved together, a
-    // corner may leave the frame. There the move is shortened until it fits.
+    // The room was linearised in the angle: each frame is checked exactly,
+    // and a move that would pass the crop is shortened until it fits.
     double moved = 0.0;
     for (size_t k = 0; k < n; ++k) {
-        const Similarity& v = intended[k];
+        if (stay[k]) continue;
+        const double scale = intended[k].scale();
         auto at = [&](double t) {
-            return Similarity::from_params(v.scale(), v.angle(), x0[k] + t * (s.x[k] - x0[k]), y0[k] + t * (s.y[k] - y0[k]));
+            return Similarity::from_params(scale, s.angle[k] + t * move[2][k] / arm, s.x[k] + t * move[0][k],
+                                           s.y[k] + t * move[1][k]);
         };
-        auto fits = [&](double t) { return required_zoom(at(t).inverse().after(views[k]), width, height) <= limits[k] + 1e-9; };
+        auto fits = [&](double t) {
+            return required_zoom(at(t).inverse().after(views[k]), width, height) <= limits[k] + 1e-9;
+        };
         double t = 1.0;
         if (!fits(1.0)) {
             double in = 0.0, out = 1.0;
@@ -124,7 +198,7 @@ double refine_shake(const std::vector<Similarity>& views, std::vector<Similarity
             }
             t = in;
         }
-        moved = std::max(moved, t * std::hypot(s.x[k] - x0[k], s.y[k] - y0[k]));
+        moved = std::max(moved, t * std::sqrt(move[0][k] * move[0][k] + move[1][k] * move[1][k] + move[2][k] * move[2][k]));
         intended[k] = at(t);
     }
     return moved;

@@ -48,41 +48,60 @@ AxisRange fitting_range(Fits fits, double scale) {
     return {edge(-1.0), edge(1.0)};
 }
 
-// Whether `intended`, moved by (log-scale, angle, x, y) offsets, keeps the crop of `zoom` inside `view`'s frame.
-auto fits_moved(const Similarity& view, const Similarity& intended, double zoom, int width, int height) {
-    return [=](double ds, double da, double dx, double dy) {
-        const Similarity v = Similarity::from_params(intended.scale() * std::exp(ds), intended.angle() + da,
-                                                     intended.tx + dx, intended.ty + dy);
-        return required_zoom(v.inverse().after(view), width, height) <= zoom + 1e-9;
-    };
-}
-
-// The x and y ranges of a view that fits (fits_with(0, 0, 0, 0)).
-template <class Fits>
-std::pair<AxisRange, AxisRange> shift_ranges(const Fits& fits_with) {
-    return {fitting_range([&](double t) { return fits_with(0, 0, t, 0); }, 1.0),
-            fitting_range([&](double t) { return fits_with(0, 0, 0, t); }, 1.0)};
-}
-
-constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
-
 }  // namespace
 
 CropRoom crop_room(const Similarity& view, const Similarity& intended, double zoom, int width, int height) {
-    const auto fits_with = fits_moved(view, intended, zoom, width, height);
-    if (!fits_with(0, 0, 0, 0)) return {{kNaN, kNaN}, {kNaN, kNaN}, {kNaN, kNaN}, {kNaN, kNaN}};
+    const double s = intended.scale(), angle = intended.angle();
+    auto fits_with = [&](double ds, double da, double dx, double dy) {
+        const Similarity v = Similarity::from_params(s * std::exp(ds), angle + da, intended.tx + dx, intended.ty + dy);
+        return required_zoom(v.inverse().after(view), width, height) <= zoom + 1e-9;
+    };
+    const double nan = std::numeric_limits<double>::quiet_NaN();
+    if (!fits_with(0, 0, 0, 0)) return {{nan, nan}, {nan, nan}, {nan, nan}, {nan, nan}};
     const double r = std::hypot(width, height) * 0.5;
-    const auto [x, y] = shift_ranges(fits_with);
+    const AxisRange x = fitting_range([&](double t) { return fits_with(0, 0, t, 0); }, 1.0);
+    const AxisRange y = fitting_range([&](double t) { return fits_with(0, 0, 0, t); }, 1.0);
     const AxisRange a = fitting_range([&](double t) { return fits_with(0, t, 0, 0); }, 1.0 / r);
     const AxisRange l = fitting_range([&](double t) { return fits_with(t, 0, 0, 0); }, 1.0 / r);
     return {x, y, a, l};
 }
 
-std::pair<AxisRange, AxisRange> shift_room(const Similarity& view, const Similarity& intended, double zoom, int width,
-                                           int height) {
-    const auto fits_with = fits_moved(view, intended, zoom, width, height);
-    if (!fits_with(0, 0, 0, 0)) return {{kNaN, kNaN}, {kNaN, kNaN}};
-    return shift_ranges(fits_with);
+CropPolytope crop_polytope(const Similarity& view, const Similarity& intended, double zoom, int width, int height,
+                           double arm, double margin) {
+    // Input point of output corner q: p = V^-1(I(q / z)), V the view, I the
+    // intended map moved by d. Exactly linear in dx, dy; the angle's column is
+    // a central difference over +-0.5 px of arc (its curvature is below
+    // 1e-4 px within the few px the room allows).
+    const double hx = (width - 1) * 0.5, hy = (height - 1) * 0.5;
+    const double qx[4] = {-hx, hx, hx, -hx}, qy[4] = {-hy, -hy, hy, hy};
+    const Similarity back = view.inverse();
+    auto corners = [&](double dx, double dy, double darc, double out[8]) {
+        const Similarity moved = Similarity::from_params(intended.scale(), intended.angle() + darc / arm,
+                                                         intended.tx + dx, intended.ty + dy);
+        const Similarity m = back.after(moved);
+        for (int i = 0; i < 4; ++i) {
+            const cv::Point2d p = m.apply({qx[i] / zoom, qy[i] / zoom});
+            out[2 * i] = p.x, out[2 * i + 1] = p.y;
+        }
+    };
+    double at[8], ax[8], ay[8], ap[8], am[8];
+    corners(0, 0, 0, at);
+    corners(1, 0, 0, ax);
+    corners(0, 1, 0, ay);
+    corners(0, 0, 0.5, ap);
+    corners(0, 0, -0.5, am);
+    CropPolytope poly;
+    for (int j = 0; j < 8; ++j) {
+        const double g[3] = {ax[j] - at[j], ay[j] - at[j], ap[j] - am[j]};
+        const double half = (j % 2 ? hy : hx) - margin;
+        for (int side = 0; side < 2; ++side) {
+            const double sign = side ? -1.0 : 1.0;  // p <= half, then -p <= half
+            auto& row = poly.rows[2 * j + side];
+            for (int c = 0; c < 3; ++c) row.a[c] = sign * g[c];
+            row.b = half - sign * at[j];
+        }
+    }
+    return poly;
 }
 
 }  // namespace aerostab

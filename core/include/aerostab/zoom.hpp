@@ -2,7 +2,6 @@
 // output pixel inside the warped input frame.
 #pragma once
 
-#include <utility>
 #include <vector>
 
 #include "aerostab/similarity.hpp"
@@ -32,8 +31,21 @@ struct CropRoom {
     AxisRange x, y, angle, log_scale;
 };
 CropRoom crop_room(const Similarity& view, const Similarity& intended, double zoom, int width, int height);
-// Only the x and y ranges of crop_room (what the shake refinement needs: half the work).
-std::pair<AxisRange, AxisRange> shift_room(const Similarity& view, const Similarity& intended, double zoom, int width,
-                                           int height);
+
+// The crop of `zoom` as linear constraints on moving `intended` by
+// d = (dx, dy, darc): its x, y and its angle as the arc (px) it turns a point
+// `arm` px from the centre. Each output corner's input x and y, linearised,
+// must stay `margin` px inside the frame: rows[i].a . d <= rows[i].b.
+// Exact in dx, dy; in the angle to well under 0.01 px over the room a crop
+// leaves (a few px of arc). d = 0 fits when the intended view fits (b >= -margin).
+struct CropPolytope {
+    struct Row {
+        double a[3];
+        double b;
+    };
+    Row rows[16];
+};
+CropPolytope crop_polytope(const Similarity& view, const Similarity& intended, double zoom, int width, int height,
+                           double arm, double margin);
 
 }  // namespace aerostab
