@@ -405,19 +405,47 @@ TEST(ShakeRefinement, SpendsTheCropRoomOnTheShakeAndStaysInsideIt) {
         EXPECT_LE(required_zoom(refined[k].inverse().after(views[k]), kW, kH), zoom + 1e-6) << k;
         EXPECT_DOUBLE_EQ(refined[k].scale(), start[k].scale());  // the scale stays as planned
     }
-    // Fixed frames (the lock's held spans) stay where they were.
-    std::vector<uint8_t> fixed(views.size(), 0);
-    std::fill(fixed.begin() + 100, fixed.begin() + 140, 1);
-    std::vector<Similarity> partly = start;
-    refine_shake(views, partly, {0}, std::vector<double>(views.size(), zoom), kW, kH, fixed);
-    for (size_t k = 100; k < 140; ++k) {
-        EXPECT_DOUBLE_EQ(partly[k].tx, start[k].tx) << k;
-        EXPECT_DOUBLE_EQ(partly[k].ty, start[k].ty) << k;
-    }
-    EXPECT_GT(std::fabs(partly[50].tx - start[50].tx) + std::fabs(partly[50].ty - start[50].ty), 1e-3);
     // Without room nothing moves.
     std::vector<Similarity> still = views;
     EXPECT_EQ(refine_shake(views, still, {0}, std::vector<double>(views.size(), 1.0), kW, kH), 0.0);
+}
+
+TEST(ShakeRefinement, HeldFramesMoveOnlyToSmoothWhatTheCropForced) {
+    // A held hover: the view constant, but moved 3 px over 4 frames where
+    // the crop forced it (frames 118-122). Held frames keep their place away
+    // from the move and round the move itself.
+    const auto views = shaky_views(240, 0.0, 2.0, 0.0);
+    std::vector<Similarity> plan(views.size());
+    for (size_t k = 0; k < plan.size(); ++k)
+        plan[k] = Similarity::from_params(1.0, 0.0, 3.0 * std::clamp((static_cast<double>(k) - 118.0) / 4.0, 0.0, 1.0), 0.0);
+    const std::vector<double> limits(views.size(), 1.02);
+    for (size_t k = 0; k < plan.size(); ++k) ASSERT_LE(required_zoom(plan[k].inverse().after(views[k]), kW, kH), 1.02);
+    const std::vector<uint8_t> held(views.size(), 1);
+    std::vector<Similarity> refined = plan, free = plan;
+    refine_shake(views, refined, {0}, limits, kW, kH, held);
+    refine_shake(views, free, {0}, limits, kW, kH);
+    const double before = residual_shake(plan), after = residual_shake(refined), unheld = residual_shake(free);
+    // Away from the step (2 s and more), the largest move: held, and not.
+    auto far_move = [&](const std::vector<Similarity>& path) {
+        double m = 0.0;
+        for (size_t k = 0; k < plan.size(); ++k)
+            if (k < 60 || k >= 180) m = std::max(m, std::hypot(path[k].tx - plan[k].tx, path[k].ty - plan[k].ty));
+        return m;
+    };
+    const double far = far_move(refined), far_free = far_move(free);
+    std::printf("[ figures  ] held: residual shake %.3f -> %.3f px (not held %.3f); largest move 2 s from the step "
+                "%.3f px (not held %.3f)\n",
+                before, after, unheld, far, far_free);
+    EXPECT_LT(after, 0.7 * before);
+    EXPECT_LT(far, 0.05 * 3.0);  // 5% of the step
+    EXPECT_LT(far, 0.2 * far_free);
+    for (size_t k = 0; k < views.size(); ++k)
+        EXPECT_LE(required_zoom(refined[k].inverse().after(views[k]), kW, kH), 1.02 + 1e-6) << k;
+    // A held view that the crop never forced stays exactly.
+    std::vector<Similarity> constant(views.size(), Similarity::identity());
+    std::vector<Similarity> kept = constant;
+    refine_shake(views, kept, {0}, limits, kW, kH, held);
+    for (size_t k = 0; k < kept.size(); ++k) EXPECT_NEAR(std::hypot(kept[k].tx, kept[k].ty), 0.0, 1e-9) << k;
 }
 
 TEST(ShakeRefinement, ShotsAreRefinedApart) {

@@ -147,8 +147,8 @@ void smooth_l1(RenderPlan& plan, const RenderParams& p, const std::vector<size_t
     } else {
         plan.limited_frames = clamp_corrections(plan.views, plan.intended, limits, w, h);
     }
-    // The rounded path leaves room unused: spend it on the 1 s shake, except
-    // where the lock holds the view.
+    // The rounded path leaves room unused: spend it on the 1 s shake; where the
+    // lock holds the view, only on the moves the crop forced.
     std::vector<uint8_t> held(hold.size(), 0);
     for (size_t k = 0; k < hold.size(); ++k) held[k] = hold[k] > 1.0;
     ShakeRefinementParams sp;

@@ -66,10 +66,11 @@ void project(const CropPolytope& poly, double d[3], std::array<double, 16>& lamb
 }
 
 // Projected FISTA on one shot: c[axis][j] offsets (x, y, arc) from the plan,
-// frame j's room poly[j] (stay[j]: no room, c stays 0).
+// frame j's room poly[j] (stay[j]: no room, c stays 0); held[j] adds
+// anchor * c^2 to the energy (a held frame moves only where that pays).
 void minimise(std::array<std::vector<double>, 3>& c, const std::array<std::vector<double>, 3>& base,
-              const std::vector<CropPolytope>& poly, const std::vector<uint8_t>& stay, int h, int iterations,
-              int sweeps) {
+              const std::vector<CropPolytope>& poly, const std::vector<uint8_t>& stay,
+              const std::vector<uint8_t>& held, double anchor, int h, int iterations, int sweeps) {
     const size_t n = c[0].size();
     std::vector<std::array<double, 16>> lambda(n);
     for (auto& l : lambda) l.fill(0.0);
@@ -85,8 +86,9 @@ void minimise(std::array<std::vector<double>, 3>& c, const std::array<std::vecto
         }
     };
     // The energy is of the path (base + offset); the Hessian 2 (I - M)^T (I - M)
-    // has norm <= 8 (M averages: |M| <= 1).
-    const double step = 1.0 / 8.0;
+    // has norm <= 8 (M averages: |M| <= 1), the anchor's adds 2 anchor.
+    if (std::find(held.begin(), held.end(), 1) == held.end()) anchor = 0.0;  // no held frame: the plain step
+    const double step = 1.0 / (8.0 + 2.0 * anchor);
     project_all(c);  // the margin may move a frame that only just fits
     std::array<std::vector<double>, 3> y = c, next = c;
     std::vector<double> path(n), r, g, sums, spread;
@@ -96,7 +98,8 @@ void minimise(std::array<std::vector<double>, 3>& c, const std::array<std::vecto
             for (size_t j = 0; j < n; ++j) path[j] = base[ax][j] + y[ax][j];
             residuals(path, h, r, sums);
             gradient(r, h, g, spread);
-            for (size_t j = 0; j < n; ++j) next[ax][j] = y[ax][j] - step * g[j];
+            for (size_t j = 0; j < n; ++j)
+                next[ax][j] = y[ax][j] - step * (g[j] + (held[j] ? 2.0 * anchor * y[ax][j] : 0.0));
         }
         project_all(next);
         const double tn = 0.5 * (1.0 + std::sqrt(1.0 + 4.0 * t * t));
@@ -137,10 +140,10 @@ double high_pass_energy(const std::vector<double>& c, int half_window) {
 
 double refine_shake(const std::vector<Similarity>& views, std::vector<Similarity>& intended,
                     const std::vector<size_t>& shots, const std::vector<double>& limits, int width, int height,
-                    const std::vector<uint8_t>& fixed, const ShakeRefinementParams& p) {
+                    const std::vector<uint8_t>& held, const ShakeRefinementParams& p) {
     const size_t n = intended.size();
     if (n < 3 || views.size() != n || limits.size() != n || p.half_window < 1 || p.iterations < 1) return 0.0;
-    if (!fixed.empty() && fixed.size() != n) return 0.0;
+    if ((!held.empty() && held.size() != n) || !(p.held_anchor >= 0.0)) return 0.0;
     const PathSignals s = to_signals(intended);
     double mean_zoom = 0.0;
     for (double z : limits) mean_zoom += z / static_cast<double>(n);
@@ -149,10 +152,9 @@ double refine_shake(const std::vector<Similarity>& views, std::vector<Similarity
     std::vector<CropPolytope> poly(n);
     std::vector<uint8_t> stay(n, 0);
     for (size_t k = 0; k < n; ++k) {
-        // Held frames stay (the lock's constant view is the point), and so do
-        // frames whose planned view already shows a border or has no room.
-        stay[k] = (!fixed.empty() && fixed[k]) ||
-                  !(required_zoom(intended[k].inverse().after(views[k]), width, height) <= limits[k] + 1e-9);
+        // Frames whose planned view already shows a border, or that have no
+        // room, stay where they are.
+        stay[k] = !(required_zoom(intended[k].inverse().after(views[k]), width, height) <= limits[k] + 1e-9);
         if (stay[k]) continue;
         poly[k] = crop_polytope(views[k], intended[k], limits[k], width, height, arm, p.margin);
         stay[k] = !has_room(poly[k], p.margin);
@@ -173,7 +175,9 @@ double refine_shake(const std::vector<Similarity>& views, std::vector<Similarity
         }
         const std::vector<CropPolytope> shot_poly(poly.begin() + a, poly.begin() + b);
         const std::vector<uint8_t> shot_stay(stay.begin() + a, stay.begin() + b);
-        minimise(c, shot_base, shot_poly, shot_stay, p.half_window, p.iterations, p.sweeps);
+        std::vector<uint8_t> shot_held(b - a, 0);
+        if (!held.empty()) std::copy(held.begin() + a, held.begin() + b, shot_held.begin());
+        minimise(c, shot_base, shot_poly, shot_stay, shot_held, p.held_anchor, p.half_window, p.iterations, p.sweeps);
         for (int ax = 0; ax < 3; ++ax) std::copy(c[ax].begin(), c[ax].end(), move[ax].begin() + a);
     }
     // The room was linearised in the angle: each frame is checked exactly,

@@ -33,6 +33,12 @@ struct ShakeRefinementParams {
     int iterations = 300;   // converged by 200 on the scenes of docs/camera_path.md
     double margin = 0.02;   // px kept inside the frame at each corner
     int sweeps = 20;        // at most, per projection onto a frame's crop (warm-started: 1-3 suffice)
+    // Held frames (the lock's) add held_anchor * |move|^2 (px^2) to the energy:
+    // they stay put but where the crop forced the held view to move, and
+    // there the move is smoothed. 0.03: the hovers' shake 0.137 -> 0.092,
+    // 0.196 -> 0.118, 0.230 -> 0.159 px with their views as near the camera's
+    // mean as held (docs/camera_path.md, "Held frames").
+    double held_anchor = 0.03;
 };
 
 // Moves x, y and the angle of `intended` (views: the camera's own, the same
@@ -41,12 +47,13 @@ struct ShakeRefinementParams {
 // a border stay where they are; a frame whose move would pass the crop (the
 // room is linearised in the angle) is moved less, as far as fits. Returns the
 // largest move, px (the angle as the corners' arc).
-// Frames with fixed[k] != 0 (fixed empty: none) stay too: the lock's held
-// spans, whose constant view is the point (refined, a hover's view drifted
-// 1.46 px from its first frame on average, against 1.14 px held).
+// Frames with held[k] != 0 (held empty: none) are the lock's, whose constant
+// view is the point: they are anchored to the plan (held_anchor). Left free, a
+// hover's view drifted 1.46 px from its first frame on average, against 1.14
+// px held.
 double refine_shake(const std::vector<Similarity>& views, std::vector<Similarity>& intended,
                     const std::vector<size_t>& shots, const std::vector<double>& limits, int width, int height,
-                    const std::vector<uint8_t>& fixed = {}, const ShakeRefinementParams& p = {});
+                    const std::vector<uint8_t>& held = {}, const ShakeRefinementParams& p = {});
 
 // The objective above on one signal (exposed for the tests).
 double high_pass_energy(const std::vector<double>& c, int half_window);
