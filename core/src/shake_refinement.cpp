@@ -154,7 +154,7 @@ double refine_shake(const std::vector<Similarity>& views, std::vector<Similarity
     for (size_t k = 0; k < n; ++k) {
         // Frames whose planned view already shows a border, or that have no
         // room, stay where they are.
-        stay[k] = !(required_zoom(intended[k].inverse().after(views[k]), width, height) <= limits[k] + 1e-9);
+        stay[k] = !crop_fits(views[k], intended[k], limits[k], width, height);
         if (stay[k]) continue;
         poly[k] = crop_polytope(views[k], intended[k], limits[k], width, height, arm, p.margin);
         stay[k] = !has_room(poly[k], p.margin);
@@ -190,9 +190,7 @@ double refine_shake(const std::vector<Similarity>& views, std::vector<Similarity
             return Similarity::from_params(scale, s.angle[k] + t * move[2][k] / arm, s.x[k] + t * move[0][k],
                                            s.y[k] + t * move[1][k]);
         };
-        auto fits = [&](double t) {
-            return required_zoom(at(t).inverse().after(views[k]), width, height) <= limits[k] + 1e-9;
-        };
+        auto fits = [&](double t) { return crop_fits(views[k], at(t), limits[k], width, height); };
         double t = 1.0;
         if (!fits(1.0)) {
             double in = 0.0, out = 1.0;

@@ -26,6 +26,10 @@ double required_zoom(const Similarity& correction, int width, int height) {
     return z;
 }
 
+bool crop_fits(const Similarity& view, const Similarity& intended, double zoom, int width, int height) {
+    return required_zoom(intended.inverse().after(view), width, height) <= zoom + 1e-9;
+}
+
 }  // namespace aerostab
 
 namespace aerostab {
@@ -54,7 +58,7 @@ CropRoom crop_room(const Similarity& view, const Similarity& intended, double zo
     const double s = intended.scale(), angle = intended.angle();
     auto fits_with = [&](double ds, double da, double dx, double dy) {
         const Similarity v = Similarity::from_params(s * std::exp(ds), angle + da, intended.tx + dx, intended.ty + dy);
-        return required_zoom(v.inverse().after(view), width, height) <= zoom + 1e-9;
+        return crop_fits(view, v, zoom, width, height);
     };
     const double nan = std::numeric_limits<double>::quiet_NaN();
     if (!fits_with(0, 0, 0, 0)) return {{nan, nan}, {nan, nan}, {nan, nan}, {nan, nan}};

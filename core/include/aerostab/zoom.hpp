@@ -12,6 +12,11 @@ namespace aerostab {
 // border; +infinity when no zoom can (the input does not cover the centre).
 double required_zoom(const Similarity& correction, int width, int height);
 
+// Whether the crop of `zoom` of the view `intended` lies inside the frame of
+// `view` (the camera's): required_zoom of the correction within 1e-9 of it.
+// False when no zoom can hide the border (or the maps hold NaN).
+bool crop_fits(const Similarity& view, const Similarity& intended, double zoom, int width, int height);
+
 // Zoom about the centre as a Similarity.
 inline Similarity zoom_about_centre(double z) { return Similarity{z, 0.0, 0.0, 0.0}; }
 
