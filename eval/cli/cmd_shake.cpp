@@ -38,7 +38,8 @@ const char* const kShakeUsage =
     "    ratio 0.75, RANSAC homography, weighted re-fit, LK photometric refinement);\n"
     "    the path is absolute: this is the figure to compare stabilizers with.\n"
     "  without:      frame-to-frame motion (GFTT + pyramidal LK + 4-DOF similarity,\n"
-    "    accumulated from frame 0): a 'jitter' figure usable on real footage.\n"
+    "    or with --motion homography the dominant plane's homography; accumulated\n"
+    "    from frame 0): a 'jitter' figure usable on real footage.\n"
     "\n"
     "Metric: for probe points q (centre, 4 corners), p(k) = H_k^-1 q is the world\n"
     "point seen at q; s(k) = centred low-pass of p over the window (box = moving\n"
@@ -58,6 +59,9 @@ const char* const kShakeUsage =
     "  --max-side N         detect SIFT / track on frames downscaled to this longer side\n"
     "                       (still mode default 480, the LK refinement stays at full\n"
     "                       resolution; frame-to-frame default 0 = full size)\n"
+    "  --motion M           frame-to-frame mode: similarity (default) or homography (the\n"
+    "                       dominant plane, the ground of an oblique view with depth, where\n"
+    "                       the similarity mixes the ground, the roofs and the perspective)\n"
     "  --no-refine          still mode: skip the LK photometric refinement\n"
     "  --min-registered F   still mode: fail (exit 3) below this fraction of frames registered (default 0.5)\n"
     "  --validity           still mode: also the photometric validity, the share of each\n"
@@ -94,6 +98,7 @@ struct ShakeRequest {
     std::string video;
     std::optional<std::string> image, json_path;
     bool still_mode = false;
+    bool homography = false;  // frame-to-frame: the pair's homography
     int threads = 1, max_side = 0;
     double min_registered = 0.5;
     LowPassSpec lp;
@@ -138,6 +143,11 @@ ShakeRequest parseRequest(const Args& a) {
     q.max_side = a.integer("--max-side", q.still_mode ? StillRegOptions().frame_max_side : 0);
     if (q.max_side < 0 || (q.max_side > 0 && q.max_side < 64)) throw UsageError("--max-side must be 0 or >= 64");
     q.min_registered = a.num("--min-registered", 0.5);
+    if (auto m = a.get("--motion")) {
+        if (*m != "similarity" && *m != "homography") throw UsageError("--motion must be similarity or homography");
+        if (q.still_mode) throw UsageError("--motion is for the frame-to-frame mode (without --image)");
+        q.homography = *m == "homography";
+    }
     if (auto f = a.get("--filter")) {
         auto k = parseLowPass(*f);
         if (!k) throw UsageError("--filter must be box or gauss");
@@ -189,6 +199,7 @@ bool measure(const Args& a, ShakeRequest& q, ShakeRun& run) {
     PathMeasureOptions po;
     if (reg) po.reg = &*reg;
     po.motion.max_side = q.max_side;
+    po.motion.homography = q.homography;
     po.threads = q.threads;
     po.give_up_early = q.min_registered > 0.0;
     const MeasuredPath mp = measureViewPath(src, q.video, po);
@@ -371,6 +382,7 @@ void writeShakeJson(const std::string& path, const ShakeRequest& q, const ShakeR
     const ShakeSummary& s = run.s;
     JsonObject j;
     j.add("mode", q.still_mode ? "still" : "frame-to-frame").add("video", q.video);
+    if (!q.still_mode) j.add("motion", q.homography ? "homography" : "similarity");
     if (q.still_mode) j.add("still", *q.image);
     j.add("width", run.size.width).add("height", run.size.height).add("fps", run.fps).add("frames", run.n);
     j.add("registered", q.still_mode ? s.registered : run.n - run.failed).add("failed", run.failed).add("scored", s.scored);
@@ -400,7 +412,8 @@ void printSummary(FILE* human, const ShakeRequest& q, const ShakeRun& run, const
     const bool still_mode = q.still_mode;
     std::fprintf(human, "aeroeval shake: mode = %s\n",
                  still_mode ? "STILL (each frame registered to the world still)"
-                            : "FRAME-TO-FRAME (accumulated consecutive-frame motion; no still given)");
+                 : q.homography ? "FRAME-TO-FRAME (accumulated consecutive-frame homographies; no still given)"
+                                : "FRAME-TO-FRAME (accumulated consecutive-frame similarities; no still given)");
     std::fprintf(human, "video: %s %dx%d, %d frames, %.4g fps%s%s\n", q.video.c_str(), run.size.width,
                  run.size.height, run.n, run.fps, still_mode ? "; still: " : "", still_mode ? q.image->c_str() : "");
     if (still_mode)
@@ -438,7 +451,7 @@ void printSummary(FILE* human, const ShakeRequest& q, const ShakeRun& run, const
 
 int runShake(const std::vector<std::string>& argv) {
     const Args a(argv,
-                 {"--image", "--window", "--filter", "--csv", "--json", "--truth", "--max-side", "--threads",
+                 {"--image", "--window", "--filter", "--csv", "--json", "--truth", "--max-side", "--motion", "--threads",
                   "--min-registered", "--mask", "--tolerance", "--synth"},
                  {"--quiet", "--no-refine", "--validity"});
     ShakeRequest q = parseRequest(a);

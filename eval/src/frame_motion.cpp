@@ -49,7 +49,9 @@ PairMotion estimatePairMotion(const cv::Mat& prev_full, const cv::Mat& cur_full,
     r.tracked = int(a.size());
     if (r.tracked < std::max(3, opt.min_inliers)) return r;
     cv::Mat inl;
-    cv::Mat M = cv::estimateAffinePartial2D(a, b, inl, cv::RANSAC, opt.ransac_px / f, 4000, 0.999, 20);
+    const cv::Mat M = opt.homography
+                          ? cv::findHomography(a, b, cv::RANSAC, opt.ransac_px / f, inl, 4000, 0.999)
+                          : cv::estimateAffinePartial2D(a, b, inl, cv::RANSAC, opt.ransac_px / f, 4000, 0.999, 20);
     if (M.empty()) return r;
     r.inliers = cv::countNonZero(inl);
     if (r.inliers < opt.min_inliers) return r;

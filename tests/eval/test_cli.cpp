@@ -101,6 +101,23 @@ TEST_F(Cli, ShakeFrameToFrameModeSaysSoAndAgrees) {
     EXPECT_NEAR(shake, truth, 0.05 * truth);
 }
 
+// The homography variant of the frame-to-frame mode reads the planted shake
+// of a flat scene too, and says which motion it accumulated.
+TEST_F(Cli, ShakeFrameToFrameHomographyAgrees) {
+    const CliResult r = run("shake '" + clip() + "' --truth '" + tmp("clip.csv") + "' --motion homography --json -");
+    ASSERT_EQ(r.code, 0) << r.err;
+    EXPECT_NE(r.err.find("consecutive-frame homographies"), std::string::npos) << r.err;
+    EXPECT_NE(r.out.find("\"motion\": \"homography\""), std::string::npos) << r.out;
+    const double shake = jsonNumber(r.out, "shake_px"), truth = jsonNumber(r.out, "truth_shake_px");
+    EXPECT_NEAR(shake, truth, 0.05 * truth);
+    const CliResult bad = run("shake '" + clip() + "' --motion affine");
+    EXPECT_EQ(bad.code, 2);
+    EXPECT_NE(bad.err.find("--motion must be similarity or homography"), std::string::npos) << bad.err;
+    const CliResult still = run("shake '" + clip() + "' --image x.jpg --motion homography");
+    EXPECT_EQ(still.code, 2);
+    EXPECT_NE(still.err.find("frame-to-frame mode"), std::string::npos) << still.err;
+}
+
 // (d) Bad input: non-zero exit and a message naming the problem.
 TEST_F(Cli, MissingVideoFails) {
     const CliResult r = run("shake '" + tmp("nope.mp4") + "'");

@@ -3,7 +3,10 @@
 //
 // GFTT corners on the previous frame (masked off black borders), pyramidal
 // Lucas-Kanade to the current frame with a forward-backward check, then a
-// 4-DOF similarity (cv::estimateAffinePartial2D, RANSAC + LM refinement).
+// 4-DOF similarity (cv::estimateAffinePartial2D, RANSAC + LM refinement), or
+// with `homography` the dominant plane's homography (cv::findHomography,
+// RANSAC + LM): on an oblique view with depth, the ground's motion, where a
+// similarity is a compromise between the ground, the roofs and the perspective.
 // The accumulated path uses frame 0 as the "world": H_0 = I,
 // H_k = M_k * H_{k-1} with M_k mapping frame k-1 px -> frame k px. Where a
 // pair fails, the previous pair's motion is reused (and counted as failed).
@@ -28,6 +31,7 @@ struct FrameMotionOptions {
     double ransac_px = 1.0;
     int min_inliers = 20;
     int max_side = 0;         // track on frames downscaled to this longer side (0 = full size)
+    bool homography = false;  // the pair's homography instead of its similarity
 };
 
 struct PairMotion {
