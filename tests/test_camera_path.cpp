@@ -378,9 +378,9 @@ TEST(ShakeRefinement, SpendsTheCropRoomOnTheShakeAndStaysInsideIt) {
     ASSERT_GT(kept, 200);
     std::vector<Similarity> refined = start;
     const double moved = refine_shake(views, refined, {0}, std::vector<double>(views.size(), zoom), kW, kH);
-    // The objective: the centre's 1 s energy plus the corners' turn (the
-    // angle as arc at the output's half diagonal, in input px).
-    const double arm = std::hypot(kW - 1, kH - 1) * 0.5 / zoom;
+    // The objective: the centre's 1 s energy plus the picture's turn (the
+    // angle as arc at the output's RMS radius, half diagonal / sqrt(3), in input px).
+    const double arm = std::hypot(kW - 1, kH - 1) * 0.5 / std::sqrt(3.0) / zoom;
     auto energy = [&](const std::vector<Similarity>& path) {
         const PathSignals s = to_signals(path);
         std::vector<double> arc = s.angle;
@@ -393,7 +393,7 @@ TEST(ShakeRefinement, SpendsTheCropRoomOnTheShakeAndStaysInsideIt) {
         return std::sqrt(high_pass_energy(arc, 15) / static_cast<double>(arc.size()));
     };
     const double before = residual_shake(start), after = residual_shake(refined);
-    std::printf("[ figures  ] residual shake %.3f -> %.3f px at crop %.2f (corners' turn %.3f -> %.3f px, camera %.3f), "
+    std::printf("[ figures  ] residual shake %.3f -> %.3f px at crop %.2f (picture's turn %.3f -> %.3f px, camera %.3f), "
                 "largest move %.2f px\n",
                 before, after, zoom, turn(start), turn(refined), turn(views), moved);
     EXPECT_GT(moved, 0.1);

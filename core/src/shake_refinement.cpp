@@ -147,8 +147,8 @@ double refine_shake(const std::vector<Similarity>& views, std::vector<Similarity
     const PathSignals s = to_signals(intended);
     double mean_zoom = 0.0;
     for (double z : limits) mean_zoom += z / static_cast<double>(n);
-    // The output's corners, in the path's units (input px).
-    const double arm = std::hypot(width - 1, height - 1) * 0.5 / mean_zoom;
+    // The output picture's RMS radius (every pixel alike), in the path's units (input px).
+    const double arm = std::hypot(width - 1, height - 1) * 0.5 / std::sqrt(3.0) / mean_zoom;
     std::vector<CropPolytope> poly(n);
     std::vector<uint8_t> stay(n, 0);
     for (size_t k = 0; k < n; ++k) {

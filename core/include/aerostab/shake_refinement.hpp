@@ -1,6 +1,6 @@
 // shake_refinement.hpp — the last step of the l1 path: inside each frame's
 // crop, the view is moved to where the path's 1 s high-pass energy (what a
-// viewer sees as shake) is least, at its centre and at its corners.
+// viewer sees as shake) is least over the whole picture.
 //
 // The L1 path and its rounding are a good shape (held, straight, parabolic)
 // but do not use all of the room the crop leaves, and they spend it on the
@@ -11,10 +11,13 @@
 // the angle of the view together (the scale held as planned), minimising
 //
 //     sum over x, y, arc of  sum_k (c_k - mean(c_{k-h_k} .. c_{k+h_k}))^2,
-//     h_k = min(h, k, n-1-k),  arc = angle * the output's half diagonal,
+//     h_k = min(h, k, n-1-k),  arc = angle * the output's half diagonal / sqrt(3),
 //
-// the shake of the centre plus that of the corners' turn (the mean over the
-// four corners of their squared 1 s deviation is that sum), subject to the
+// the shake of the centre plus that of the picture's turn: the mean over
+// every pixel of its squared 1 s deviation is that sum (the half diagonal
+// / sqrt(3) is the picture's RMS radius). Weighted at the corners instead
+// (the half diagonal), the centre was 7-33% shakier and the corners 2-8%
+// steadier (docs/camera_path.md, "The angle in the refinement"). Subject to the
 // crop inside every frame (crop_polytope, zoom.hpp), by projected
 // accelerated gradient (FISTA). Every frame counts, the clip's ends too
 // (their windows shrink), so the ends stay as smooth as the rest.
@@ -46,7 +49,7 @@ struct ShakeRefinementParams {
 // (shots: the first frame of each). Frames whose intended view already shows
 // a border stay where they are; a frame whose move would pass the crop (the
 // room is linearised in the angle) is moved less, as far as fits. Returns the
-// largest move, px (the angle as the corners' arc).
+// largest move, px (the angle as the picture's RMS arc).
 // Frames with held[k] != 0 (held empty: none) are the lock's, whose constant
 // view is the point: they are anchored to the plan (held_anchor). Left free, a
 // hover's view drifted 1.46 px from its first frame on average, against 1.14
