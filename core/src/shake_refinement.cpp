@@ -87,7 +87,7 @@ void minimise(std::array<std::vector<double>, 3>& c, const std::array<std::vecto
     };
     // The energy is of the path (base + offset); the Hessian 2 (I - M)^T (I - M)
     // has norm <= 8 (M averages: |M| <= 1), the anchor's adds 2 anchor.
-    if (std::find(held.begin(), held.end(), 1) == held.end()) anchor = 0.0;  // no held frame: the plain step
+    if (std::none_of(held.begin(), held.end(), [](uint8_t v) { return v != 0; })) anchor = 0.0;  // no held frame: the plain step
     const double step = 1.0 / (8.0 + 2.0 * anchor);
     project_all(c);  // the margin may move a frame that only just fits
     std::array<std::vector<double>, 3> y = c, next = c;
@@ -200,7 +200,7 @@ double refine_shake(const std::vector<Similarity>& views, std::vector<Similarity
             }
             t = in;
         }
-        moved = std::max(moved, t * std::sqrt(move[0][k] * move[0][k] + move[1][k] * move[1][k] + move[2][k] * move[2][k]));
+        moved = std::max(moved, t * std::hypot(move[0][k], move[1][k], move[2][k]));
         intended[k] = at(t);
     }
     return moved;

@@ -17,7 +17,7 @@
 // every pixel of its squared 1 s deviation is that sum (the half diagonal
 // / sqrt(3) is the picture's RMS radius). Weighted at the corners instead
 // (the half diagonal), the centre was 7-33% shakier and the corners 2-8%
-// steadier (docs/camera_path.md, "The angle in the refinement"). Subject to the
+// steadier (docs/camera_path.md, "The picture's turn"). Subject to the
 // crop inside every frame (crop_polytope, zoom.hpp), by projected
 // accelerated gradient (FISTA). Every frame counts, the clip's ends too
 // (their windows shrink), so the ends stay as smooth as the rest.
@@ -40,7 +40,9 @@ struct ShakeRefinementParams {
     // they stay put but where the crop forced the held view to move, and
     // there the move is smoothed. 0.03: the hovers' shake 0.137 -> 0.092,
     // 0.196 -> 0.118, 0.230 -> 0.159 px with their views as near the camera's
-    // mean as held (docs/camera_path.md, "Held frames").
+    // mean as held (docs/camera_path.md, "Held frames"; measured with the
+    // angle at the corners' weight: 0.070 and 0.109 px on the first and the
+    // third since).
     double held_anchor = 0.03;
 };
 
